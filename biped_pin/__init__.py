@@ -1,0 +1,35 @@
+"""biped-pin: gait studies of the seven-joint biped of Pliego Jiménez (UNAM, 2010)."""
+
+from biped_pin.errors import (
+    BipedError,
+    InvalidInput,
+    InvalidParameter,
+    ModelLoadError,
+    SingularConfiguration,
+    UnreachableTarget,
+)
+from biped_pin.model import INITIAL_STATE, BipedRobot, load_robot
+from biped_pin.params import JOINT_NAMES, THESIS_PARAMS, BipedParams, Link
+from biped_pin.urdf import URDF_PATH, urdf_string, write_urdf
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "INITIAL_STATE",
+    "JOINT_NAMES",
+    "THESIS_PARAMS",
+    "URDF_PATH",
+    "BipedError",
+    "BipedParams",
+    "BipedRobot",
+    "InvalidInput",
+    "InvalidParameter",
+    "Link",
+    "ModelLoadError",
+    "SingularConfiguration",
+    "UnreachableTarget",
+    "__version__",
+    "load_robot",
+    "urdf_string",
+    "write_urdf",
+]

@@ -1,0 +1,32 @@
+"""The package's exception tree.
+
+Every error raised on purpose by biped-pin derives from :class:`BipedError` and
+from the builtin exception a Python user would expect, so that both
+``except BipedError`` and ``except ValueError`` work.
+"""
+
+from __future__ import annotations
+
+
+class BipedError(Exception):
+    """Root of every error raised on purpose by biped-pin."""
+
+
+class InvalidParameter(BipedError, ValueError):
+    """A physical or design parameter breaks a rule (sign, range, consistency)."""
+
+
+class InvalidInput(BipedError, ValueError):
+    """An array argument has the wrong shape or holds non-finite values."""
+
+
+class ModelLoadError(BipedError, ValueError):
+    """A URDF is missing, malformed, or is not the thesis's seven-joint biped."""
+
+
+class UnreachableTarget(BipedError, ValueError):
+    """A Cartesian target lies outside the reach of a kinematic sub-chain."""
+
+
+class SingularConfiguration(BipedError, ValueError):
+    """A Jacobian is singular (a straight knee) where it has to be inverted."""

@@ -1,0 +1,1 @@
+"""Pure-numerics gait planners (numpy/scipy only; never imports biped_pin)."""
