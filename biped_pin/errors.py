@@ -7,9 +7,18 @@ from the builtin exception a Python user would expect, so that both
 
 from __future__ import annotations
 
+from planners.errors import BipedError, InvalidDesign, UnreachableStep
 
-class BipedError(Exception):
-    """Root of every error raised on purpose by biped-pin."""
+__all__ = [
+    "BipedError",
+    "InvalidDesign",
+    "InvalidInput",
+    "InvalidParameter",
+    "ModelLoadError",
+    "SingularConfiguration",
+    "UnreachableStep",
+    "UnreachableTarget",
+]
 
 
 class InvalidParameter(BipedError, ValueError):

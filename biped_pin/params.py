@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass, field, fields
 
 from biped_pin.errors import InvalidParameter
+from planners.gait import FOOT_LENGTH, FOOT_WIDTH
 
 GRAVITY = 9.8  # [m/s^2], g0 of (2.52), the value the thesis uses
 
@@ -114,9 +115,9 @@ class BipedParams:
             l0 = l7, sole to ankle; ``com`` is lc7, from the ankle towards the sole.
         gravity: g0 [m/s^2].
         foot_length: Length of the sole along x, centred on the ankle [m]. Not in
-            the thesis; see docs/errata.md for the choice.
+            the thesis; chosen in :data:`planners.gait.FOOT_LENGTH`.
         foot_width: Width of the sole along y, centred on the ankle [m]. Not in
-            the thesis.
+            the thesis (:data:`planners.gait.FOOT_WIDTH`).
     """
 
     shin: Link = field(default_factory=lambda: _table_2_1()["shin"])
@@ -125,8 +126,8 @@ class BipedParams:
     torso: Link = field(default_factory=lambda: _table_2_1()["torso"])
     foot: Link = field(default_factory=lambda: _table_2_1()["foot"])
     gravity: float = GRAVITY
-    foot_length: float = 0.22
-    foot_width: float = 0.10
+    foot_length: float = FOOT_LENGTH
+    foot_width: float = FOOT_WIDTH
 
     def __post_init__(self) -> None:
         for name in ("gravity", "foot_length", "foot_width"):

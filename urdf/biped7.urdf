@@ -11,7 +11,7 @@
     </inertial>
     <visual>
       <origin xyz="0.0 0.0 0.0109" rpy="0 0 0"/>
-      <geometry><box size="0.22 0.1 0.0218"/></geometry>
+      <geometry><box size="0.34 0.1 0.0218"/></geometry>
       <material name="sole"/>
     </visual>
     <visual>
@@ -168,7 +168,7 @@
     </inertial>
     <visual>
       <origin xyz="0.0 0.0 -0.0436" rpy="0 0 0"/>
-      <geometry><box size="0.22 0.1 0.0218"/></geometry>
+      <geometry><box size="0.34 0.1 0.0218"/></geometry>
       <material name="sole"/>
     </visual>
     <visual>
