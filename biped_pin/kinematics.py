@@ -45,13 +45,17 @@ def swing_foot_position(robot: pin.RobotWrapper, q: ArrayLike) -> NDArray[np.flo
 
 
 def com_position(robot: pin.RobotWrapper, q: ArrayLike) -> NDArray[np.float64]:
-    """Whole-body centre of mass of the moving links (stance foot excluded) [m].
+    """Whole-body centre of mass, both feet included (M = 16.5 kg for Table 2.1) [m].
 
-    Pinocchio's centre of mass counts the fixed base's own mass too; the
-    thesis's torso point is only an approximation of this point (section 2.4.1).
+    Pinocchio's ``centerOfMass`` leaves out the fixed base's own body (the
+    stance foot); it is added back here. The thesis's torso point is only an
+    approximation of this point (section 2.4.1).
     """
     qv = vector(q, "q", robot.model.nq)
-    return np.array(pin.centerOfMass(robot.model, robot.data, qv))
+    moving = np.array(pin.centerOfMass(robot.model, robot.data, qv))
+    base = robot.model.inertias[0]
+    m_moving = robot.data.mass[0]
+    return (m_moving * moving + base.mass * np.array(base.lever)) / (m_moving + base.mass)
 
 
 def frame_jacobian(robot: pin.RobotWrapper, q: ArrayLike, frame: str) -> NDArray[np.float64]:
@@ -72,6 +76,24 @@ def swing_foot_jacobian(robot: pin.RobotWrapper, q: ArrayLike) -> NDArray[np.flo
 
 
 def com_jacobian(robot: pin.RobotWrapper, q: ArrayLike) -> NDArray[np.float64]:
-    """3 x 7 Jacobian of the whole-body centre of mass [m/rad]."""
+    """3 x 7 Jacobian of :func:`com_position` (the fixed stance foot does not move) [m/rad]."""
     qv = vector(q, "q", robot.model.nq)
-    return np.array(pin.jacobianCenterOfMass(robot.model, robot.data, qv))
+    J = np.array(pin.jacobianCenterOfMass(robot.model, robot.data, qv))
+    m_moving = robot.data.mass[0]
+    return J * m_moving / (m_moving + robot.model.inertias[0].mass)
+
+
+from biped_pin.support import Stance, swap_support  # noqa: E402  (re-export: (2.39)-(2.40) live in support)
+
+__all__ = [
+    "Stance",
+    "cog_jacobian",
+    "cog_position",
+    "com_jacobian",
+    "com_position",
+    "frame_jacobian",
+    "swap_support",
+    "swing_foot_jacobian",
+    "swing_foot_pose",
+    "swing_foot_position",
+]

@@ -1,6 +1,6 @@
 """Chapter 3: the spring-foot pendulum, its design, the CoG plan and the trajectories."""
 
-import importlib
+import subprocess
 import sys
 
 import numpy as np
@@ -48,11 +48,11 @@ def plan(pendulum, design):
 
 
 def test_planners_never_import_pinocchio_or_biped_pin():
-    for name in [m for m in sys.modules if m.startswith(("planners", "biped_pin", "pinocchio"))]:
-        del sys.modules[name]
-    importlib.import_module("planners")
-    importlib.import_module("planners.figures")
-    assert not any(m.startswith(("pinocchio", "biped_pin")) for m in sys.modules)
+    code = ("import sys, planners, planners.figures; "
+            "bad = [m for m in sys.modules if m.startswith(('pinocchio', 'biped_pin', 'viewer'))]; "
+            "print(bad); raise SystemExit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
 
 
 def test_coefficients_and_table_3_1(pendulum):

@@ -1,0 +1,64 @@
+"""The change of support (2.39)-(2.40)."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from biped_pin.support import RIGHT_STANCE_AT_ORIGIN, Stance, com_shift_at_swap, landmarks, swap_support
+
+
+@pytest.fixture
+def poses():
+    rng = np.random.default_rng(11)
+    out = []
+    for _ in range(50):
+        q = rng.uniform(-1.0, 1.0, 7)
+        placement = pin.SE3(pin.utils.rotate("z", rng.uniform(-3, 3)) @ pin.utils.rotate("y", rng.uniform(-0.3, 0.3)),
+                            rng.uniform(-2, 2, 3))
+        out.append((q, Stance(placement, "right" if rng.uniform() < 0.5 else "left")))
+    return out
+
+
+def test_every_landmark_keeps_its_world_position(robot, poses):
+    for q, stance in poses:
+        before = landmarks(robot, q, stance)
+        q2, s2 = swap_support(robot, q, stance)
+        after = landmarks(robot, q2, s2)
+        assert s2.leg != stance.leg
+        assert set(before) == set(after)
+        for name in before:
+            np.testing.assert_allclose(after[name], before[name], atol=1e-12, err_msg=name)
+
+
+def test_every_segment_keeps_its_world_orientation(robot, poses):
+    pairs = [("stance_shin", "swing_shin"), ("stance_thigh", "swing_thigh"), ("pelvis", "pelvis"),
+             ("torso", "torso"), ("stance_sole", "swing_sole")]
+    for q, stance in poses:
+        q2, s2 = swap_support(robot, q, stance)
+        pin.framesForwardKinematics(robot.model, robot.data, q)
+        frames = [f for pair in pairs for f in pair]
+        R1 = {f: stance.rotation_to_world(robot.data.oMf[robot.model.getFrameId(f)].rotation) for f in frames}
+        pin.framesForwardKinematics(robot.model, robot.data, q2)
+        R2 = {f: s2.rotation_to_world(robot.data.oMf[robot.model.getFrameId(f)].rotation) for f in frames}
+        for a, b in pairs:
+            np.testing.assert_allclose(R2[a], R1[b], atol=1e-12, err_msg=f"{a} vs {b}")
+            np.testing.assert_allclose(R2[b], R1[a], atol=1e-12, err_msg=f"{b} vs {a}")
+
+
+def test_two_swaps_give_the_start_back(robot, poses):
+    for q, stance in poses:
+        q2, s2 = swap_support(robot, *swap_support(robot, q, stance))
+        np.testing.assert_allclose(q2, q, atol=1e-15)
+        assert s2.leg == stance.leg
+        # The placement after two swaps is the start's only when the pose is closed;
+        # in general it is the old stance sole, reached through the swing sole.
+        np.testing.assert_allclose(s2.placement.homogeneous, stance.placement.homogeneous, atol=1e-12)
+
+
+def test_the_thesis_model_is_not_the_same_robot_after_a_swap(robot):
+    shift, link = com_shift_at_swap(robot, robot.q0, RIGHT_STANCE_AT_ORIGIN)
+    assert link == pytest.approx(0.3 - 2 * 0.143)  # 0.014 m along each leg link
+    # Four 1.25 kg links each move their CoG 0.014 m along the link; at q0 the
+    # moves nearly cancel and the whole-body CoM moves 0.31 mm along x.
+    assert 1e-4 < np.linalg.norm(shift) < 4 * 1.25 * 0.014 / 16.5
+    assert abs(shift[1]) < 1e-12  # the feet swap roles without any lateral change
