@@ -50,6 +50,29 @@ def _errata(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figures(args: argparse.Namespace) -> int:
+    from biped_pin.control import thesis_controllers
+    from biped_pin.figures import chapter_4_figures
+    from biped_pin.model import load_robot
+    from biped_pin.simulate import simulate_step, thesis_step
+    from planners import SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains
+    from planners.figures import chapter_3_figures
+
+    robot = load_robot()
+    refs, jt = thesis_step(robot)
+    pend = SpringFootPendulum()
+    plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
+    written = chapter_3_figures(plan, refs, args.out)
+    logs = {}
+    for name, law in thesis_controllers(robot).items():
+        print(f"simulating the thesis step with {law.name} ...", flush=True)
+        logs[name] = simulate_step(robot, jt, law)
+    written += chapter_4_figures(logs, args.out, robot.params)
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with one sub-command per verb."""
     parser = argparse.ArgumentParser(prog="biped-pin", description=__doc__)
@@ -61,6 +84,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("urdf", help="write the URDF of Table 2.1")
     p.add_argument("output", help="file to write")
     p.set_defaults(func=_urdf)
+    p = sub.add_parser("figures", help="regenerate the thesis figures of chapters 3 and 4")
+    p.add_argument("--out", default="out/figures", help="folder to write into (default: out/figures)")
+    p.set_defaults(func=_figures)
     p = sub.add_parser("errata", help="print the thesis items found wrong")
     p.set_defaults(func=_errata)
     return parser

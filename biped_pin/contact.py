@@ -45,7 +45,10 @@ def ground_reaction(model: pin.Model, data: pin.Data, q: ArrayLike, qd: ArrayLik
     foot = model.inertias[0]
     weight = foot.mass * model.gravity.linear
     F = f1.linear - weight
-    M = f1.angular - np.cross(foot.lever, weight)
+    c = foot.lever
+    # c x weight, written out (np.cross costs more than the whole RNEA here).
+    M = f1.angular - np.array([c[1] * weight[2] - c[2] * weight[1], c[2] * weight[0] - c[0] * weight[2],
+                               c[0] * weight[1] - c[1] * weight[0]])
     lifted = F[2] <= 0.0
     zmp = np.zeros(2) if lifted else np.array([-M[1] / F[2], M[0] / F[2]])
     return GroundReaction(force=np.array(F), moment=np.array(M), zmp=zmp, lifted=bool(lifted))

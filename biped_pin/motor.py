@@ -126,6 +126,11 @@ class MotorBank:
         """Torque at the joint side of the gearbox before motor losses, r Ka i_a [N m]."""
         return self.r * self.Ka * self.current(V, qd)
 
+    def linear_coefficients(self) -> tuple[Array, Array]:
+        """(gV, gE) with electromagnetic torque = gV V - gE qd: gV = r Ka / Ra [N m/V],
+        gE = r^2 Ka Kb / Ra [N m s/rad], the back-EMF damping."""
+        return self.r * self.Ka / self.Ra, self.r**2 * self.Ka * self.Kb / self.Ra
+
     def joint_torque(self, V: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
         """Torque delivered to the links, tau of (4.10) solved for tau [N m]."""
         qdv, qddv = np.asarray(qd, dtype=float), np.asarray(qdd, dtype=float)
@@ -171,6 +176,9 @@ class IdealActuators(MotorBank):
 
     def electromagnetic_torque(self, V: ArrayLike, qd: ArrayLike) -> Array:
         return np.asarray(V, dtype=float).copy()
+
+    def linear_coefficients(self) -> tuple[Array, Array]:
+        return np.ones_like(self.r), np.zeros_like(self.r)
 
     def voltage(self, tau: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None) -> Array:
         return np.asarray(tau, dtype=float).copy()

@@ -169,14 +169,6 @@ class StepLog:
         return cls(**kw)
 
 
-def _rk4(f, x: Array, dt: float) -> Array:
-    k1 = f(x, 0.0)
-    k2 = f(x + 0.5 * dt * k1, 0.5 * dt)
-    k3 = f(x + 0.5 * dt * k2, 0.5 * dt)
-    k4 = f(x + dt * k3, dt)
-    return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
 ReferenceFunction = Callable[[float], JointReference]
 
 
@@ -246,16 +238,21 @@ def simulate(
     qd = first.qd.copy() if qd0 is None else vector(qd0, "qd0")
     controller.reset()
 
+    limited = bool(np.isfinite(bank.v_max).any())
+
     def command(tk: float, q: Array, qd: Array, ref: JointReference) -> Array:
         tau_cmd = controller.torque(tk, q, qd, ref)
         qdd_exp = controller.expected_acceleration() if controller.compensates_motor_inertia else None
-        return bank.clip(bank.voltage(tau_cmd, qd, qdd_exp))
+        V = bank.voltage(tau_cmd, qd, qdd_exp)
+        return bank.clip(V) if limited else V
+
+    gV, gE = bank.linear_coefficients()
+    drag = gE + loss  # back-EMF, motor friction and joint friction [N m s/rad]
 
     def accel(q: Array, qd: Array, V: Array) -> Array:
-        return np.array(pin.aba(plant, pdata, q, qd, bank.electromagnetic_torque(V, qd) - loss * qd))  # (4.14)
+        return pin.aba(plant, pdata, q, qd, gV * V - drag * qd)  # (4.14)
 
     out = {k: np.empty((n, 7)) for k in ("q", "qd", "qdd", "tau", "voltage", "current", "q_d", "qd_d", "qdd_d")}
-    ankle = np.empty(n)
     gf, gm, zmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
     lifted = np.zeros(n, dtype=bool)
 
@@ -266,31 +263,46 @@ def simulate(
         qdd = accel(q, qd, V)
         out["q"][k], out["qd"][k], out["qdd"][k] = q, qd, qdd
         out["q_d"][k], out["qd_d"][k], out["qdd_d"][k] = ref.q, ref.qd, ref.qdd
-        out["tau"][k] = bank.joint_torque(V, qd, qdd) - D * qd
-        out["voltage"][k], out["current"][k] = V, bank.current(V, qd)
-        gr = ground_reaction(links, ldata, q, qd, qdd)
-        ankle[k] = out["tau"][k][0]
-        gf[k], gm[k], zmp[k], lifted[k] = gr.force, gr.moment, gr.zmp, gr.lifted
+        out["voltage"][k] = V
         if k == n - 1:
             break
 
-        def rhs(x: Array, h: float, V: Array = V, tk: float = tk) -> Array:
-            qq, vv = x[:7], x[7:]
-            if not hold:
-                assert ref_fn is not None
-                V = command(tk + h, qq, vv, ref_fn(tk + h))
-            return np.concatenate([vv, accel(qq, vv, V)])
-
-        x = np.concatenate([q, qd])
         if integrator == "rk4":
-            x = _rk4(rhs, x, dt)
-        else:
-            from scipy.integrate import solve_ivp
+            if hold:
+                a1 = qdd
+                q2, v2 = q + 0.5 * dt * qd, qd + 0.5 * dt * a1
+                a2 = accel(q2, v2, V)
+                q3, v3 = q + 0.5 * dt * v2, qd + 0.5 * dt * a2
+                a3 = accel(q3, v3, V)
+                q4, v4 = q + dt * v3, qd + dt * a3
+                a4 = accel(q4, v4, V)
+            else:
+                assert ref_fn is not None
+                a1 = qdd
+                q2, v2 = q + 0.5 * dt * qd, qd + 0.5 * dt * a1
+                a2 = accel(q2, v2, command(tk + 0.5 * dt, q2, v2, ref_fn(tk + 0.5 * dt)))
+                q3, v3 = q + 0.5 * dt * v2, qd + 0.5 * dt * a2
+                a3 = accel(q3, v3, command(tk + 0.5 * dt, q3, v3, ref_fn(tk + 0.5 * dt)))
+                q4, v4 = q + dt * v3, qd + dt * a3
+                a4 = accel(q4, v4, command(tk + dt, q4, v4, ref_fn(tk + dt)))
+            q = q + dt / 6.0 * (qd + 2 * v2 + 2 * v3 + v4)
+            qd = qd + dt / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+            continue
+        from scipy.integrate import solve_ivp
 
-            sol = solve_ivp(lambda _t, y: rhs(y, 0.0), (0.0, dt), x, method="DOP853", rtol=1e-10, atol=1e-12)
-            x = sol.y[:, -1]
+        def rhs(_t: float, x: Array, V: Array = V) -> Array:
+            return np.concatenate([x[7:], accel(x[:7], x[7:], V)])
+
+        x = solve_ivp(rhs, (0.0, dt), np.concatenate([q, qd]), method="DOP853", rtol=1e-10, atol=1e-12).y[:, -1]
         q, qd = x[:7].copy(), x[7:].copy()
 
+    # Derived signals, after the run (they do not feed back).
+    out["tau"] = bank.joint_torque(out["voltage"], out["qd"], out["qdd"]) - D * out["qd"]
+    out["current"] = bank.current(out["voltage"], out["qd"])
+    ankle = out["tau"][:, 0].copy()
+    for k in range(n):
+        gr = ground_reaction(links, ldata, out["q"][k], out["qd"][k], out["qdd"][k])
+        gf[k], gm[k], zmp[k], lifted[k] = gr.force, gr.moment, gr.zmp, gr.lifted
     return StepLog(
         time=t.copy(), q=out["q"], qd=out["qd"], qdd=out["qdd"],
         q_d=out["q_d"], qd_d=out["qd_d"], qdd_d=out["qdd_d"],

@@ -212,3 +212,16 @@ def test_bad_gains_are_refused():
         PD(-1.0, 1.0)
     with pytest.raises(InvalidParameter, match="ki"):
         PID(1.0, 1.0, -1.0)
+
+
+def test_chapter_4_figures_and_table(logs, tmp_path, robot):
+    from biped_pin.figures import chapter_4_figures, tracking_table
+
+    paths = chapter_4_figures(logs, tmp_path, robot.params)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == sorted([f"fig_4_{i}.png" for i in range(4, 12)] + ["tracking.md"])
+    assert all(p.stat().st_size > 10_000 for p in paths if p.suffix == ".png")
+    table = tracking_table(logs)
+    assert table.count("\n") == 2 + 4
+    e = logs["pd"].tracking_error()
+    assert f"{np.sqrt((e[:, 1] ** 2).mean()) * 1e3:.2f}" in table.splitlines()[3]

@@ -1,0 +1,138 @@
+"""One 2 s step and a 4-step (8 s) run at 1 kHz, computed torque, motors, RK4.
+
+Run: ``.venv/bin/python benchmarks/bench_step.py`` (MuJoCo's row needs
+``pip install mujoco`` in the same environment; it is skipped otherwise).
+Prints medians of wall time per simulated second and the ratios.
+"""
+
+from __future__ import annotations
+
+import platform
+import statistics
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from biped_pin import load_robot
+from biped_pin.control import ComputedTorque
+from biped_pin.ik import solve_ik, joint_rates
+from biped_pin.motor import MotorBank
+from biped_pin.simulate import simulate_step, thesis_step
+from biped_pin.urdf import urdf_string
+
+KP, KV = 1e4, 200.0
+
+
+def median_time(fn, repeat):
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def ours(robot, jt, steps):
+    ct = ComputedTorque(robot.model, KP, KV)
+    for _ in range(steps):
+        simulate_step(robot, jt, ct)
+
+
+def naive(robot, refs, jt, steps):
+    """Per tick: scalar IK and rates, CRBA + Coriolis matrix + gravity, a linear solve."""
+    bank = MotorBank()
+    m, d = robot.model, robot.data
+    arm, drag = bank.armature, bank.reflected_damping
+    gV = bank.voltage_gain
+    cog, foot = refs.cog, refs.foot
+    dt = float(jt.time[1] - jt.time[0])
+
+    def acc(q, v, V):
+        H = pin.crba(m, d, q)
+        H = np.triu(H) + np.triu(H, 1).T + np.diag(arm)
+        C = pin.computeCoriolisMatrix(m, d, q, v)
+        g = pin.computeGeneralizedGravity(m, d, q)
+        return np.linalg.solve(H, gV * V - drag * v - C @ v - g)
+
+    for _ in range(steps):
+        q, v = jt.q[0].copy(), jt.qd[0].copy()
+        for k in range(jt.time.size - 1):
+            qd_ = solve_ik(cog[0][k, :3], foot[0][k, :2]).q
+            xd = np.concatenate([cog[1][k, :4], foot[1][k, :3]])
+            xdd = np.concatenate([cog[2][k, :4], foot[2][k, :3]])
+            vd, ad = joint_rates(qd_, xd, xdd)
+            y = ad - KV * (v - vd) - KP * (q - qd_)
+            H = pin.crba(m, d, q)
+            H = np.triu(H) + np.triu(H, 1).T
+            tau = H @ y + pin.computeCoriolisMatrix(m, d, q, v) @ v + pin.computeGeneralizedGravity(m, d, q)
+            V = bank.voltage(tau, v, y)
+            a1 = acc(q, v, V)
+            q2, v2 = q + dt / 2 * v, v + dt / 2 * a1
+            a2 = acc(q2, v2, V)
+            q3, v3 = q + dt / 2 * v2, v + dt / 2 * a2
+            a3 = acc(q3, v3, V)
+            q4, v4 = q + dt * v3, v + dt * a3
+            a4 = acc(q4, v4, V)
+            q, v = q + dt / 6 * (v + 2 * v2 + 2 * v3 + v4), v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+
+def mujoco_runner(jt):
+    try:
+        import mujoco
+    except ImportError:
+        return None
+    # MuJoCo refuses a massless-inertia moving body: the point-mass torso gets 1e-9 kg m^2.
+    xml = urdf_string().replace('ixx="0.0" ixy="0" ixz="0" iyy="0.0" iyz="0" izz="0.0"',
+                                'ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"')
+    xml = xml.replace('<robot name="biped7">',
+                      '<robot name="biped7"><mujoco><compiler discardvisual="true" balanceinertia="false"/></mujoco>')
+    model = mujoco.MjModel.from_xml_string(xml)
+    bank = MotorBank()
+    model.dof_armature[:] = bank.armature
+    model.dof_damping[:] = bank.reflected_damping
+    model.opt.timestep = float(jt.time[1] - jt.time[0])
+    model.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    model.opt.gravity[:] = [0, 0, -9.8]
+    data = mujoco.MjData(model)
+    M = np.zeros((model.nv, model.nv))
+
+    def run(steps):
+        for _ in range(steps):
+            mujoco.mj_resetData(model, data)
+            data.qpos[:], data.qvel[:] = jt.q[0], jt.qd[0]
+            for k in range(jt.time.size - 1):
+                mujoco.mj_forward(model, data)
+                mujoco.mj_fullM(model, data, M)
+                y = jt.qdd[k] - KV * (data.qvel - jt.qd[k]) - KP * (data.qpos - jt.q[k])
+                data.qfrc_applied[:] = M @ y + data.qfrc_bias + model.dof_damping * data.qvel
+                mujoco.mj_step(model, data)
+        return np.abs(data.qpos - jt.q[-2]).max()
+
+    return run
+
+
+def main() -> None:
+    robot = load_robot()
+    refs, jt = thesis_step(robot)
+    rows = []
+    t2 = median_time(lambda: ours(robot, jt, 1), 5)
+    t8 = median_time(lambda: ours(robot, jt, 4), 3)
+    tn = median_time(lambda: naive(robot, refs, jt, 1), 3)
+    rows.append(("biped-pin, 2 s step", t2, 2.0))
+    rows.append(("biped-pin, 4 steps (8 s)", t8, 8.0))
+    rows.append(("naive loop (per-tick IK, C matrix, solve), 2 s", tn, 2.0))
+    mj = mujoco_runner(jt)
+    if mj is not None:
+        tm = median_time(lambda: mj(1), 5)
+        rows.append(("MuJoCo mj_step RK4, same law from Python, 2 s", tm, 2.0))
+        print(f"MuJoCo run tracks the references: final joint error {mj(1):.1e} rad")
+    print(f"machine: {platform.machine()}, CPython {platform.python_version()}, pinocchio {pin.__version__}")
+    base = t2 / 2.0
+    for name, t, sim in rows:
+        print(f"{name:<52}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:6.1f} ms per simulated s, "
+              f"{(t / sim) / base:5.2f} x biped-pin)")
+
+
+if __name__ == "__main__":
+    main()
