@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from biped_pin import load_robot
 from biped_pin.control import ComputedTorque
-from biped_pin.ik import solve_ik, joint_rates
+from biped_pin.ik import joint_rates, solve_ik
 from biped_pin.motor import MotorBank
 from biped_pin.simulate import simulate_step, thesis_step
 from biped_pin.urdf import urdf_string

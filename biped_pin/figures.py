@@ -22,7 +22,7 @@ from planners.figures import save  # noqa: E402
 def joint_figure(logs: Mapping[str, StepLog], joint: int) -> Figure:
     """Figs. 4.4-4.10: joint ``joint`` (0-based), desired (- -) vs simulated (—), one panel per law."""
     fig, axes = plt.subplots(2, 2, figsize=(10, 6), sharex=True, constrained_layout=True)
-    for ax, (name, log) in zip(axes.ravel(), logs.items()):
+    for ax, log in zip(axes.ravel(), logs.values()):
         ax.plot(log.time, log.q_d[:, joint], "--", label="$q_d$")
         ax.plot(log.time, log.q[:, joint], "-", label="$q$")
         ax.set_title(log.controller)

@@ -128,7 +128,8 @@ class MotorBank:
 
     def linear_coefficients(self) -> tuple[Array, Array]:
         """(gV, gE) with electromagnetic torque = gV V - gE qd: gV = r Ka / Ra [N m/V],
-        gE = r^2 Ka Kb / Ra [N m s/rad], the back-EMF damping."""
+        gE = r^2 Ka Kb / Ra [N m s/rad], the back-EMF damping.
+        """
         return self.r * self.Ka / self.Ra, self.r**2 * self.Ka * self.Kb / self.Ra
 
     def joint_torque(self, V: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> Array:
