@@ -94,8 +94,11 @@ def swap_support(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple
     return swapped_configuration(qv), Stance(placement, new_leg)
 
 
-# Physical landmarks: for each, its model frame and offset with the right leg
-# in support, and with the legs' roles exchanged.
+LANDMARK_NAMES = ("right_sole", "right_ankle", "right_knee", "right_hip", "pelvis_centre", "torso_point",
+                  "left_hip", "left_knee", "left_ankle", "left_sole")
+"""Physical landmarks, in a fixed order whichever leg is in support."""
+
+
 def landmarks(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> dict[str, Array]:
     """World positions [m] of the physical joints, soles and torso point, keyed by
     physical name (``"right_knee"``, ``"left_sole"``, ``"torso_point"``, ...).
@@ -123,7 +126,7 @@ def landmarks(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> dict[str
         f"{far}_ankle": at("swing_foot"),
         f"{far}_sole": at("swing_sole"),
     }
-    return {k: stance.to_world(v) for k, v in model_points.items()}
+    return {k: stance.to_world(model_points[k]) for k in LANDMARK_NAMES}
 
 
 def com_shift_at_swap(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple[Array, float]:

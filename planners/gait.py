@@ -36,12 +36,19 @@ class Gait:
 
     Attributes:
         duration: Single-support duration [s] (Table 4.2: 2).
-        step_length: Swing-foot travel along x during the step [m] (Table 4.2: 0.3).
+        step_length: Swing-foot travel along x during the step [m] (Table 4.2: 0.3);
+            negative for a step backwards.
         apex_height: Maximum swing-sole height h [m] (Table 4.2: 0.04).
         cog_height: Torso-point height above the stance sole, constant [m].
         foot_start: Swing sole's x at the start [m]; the end is foot_start + step_length.
         cog_y_start: Torso point's y at the start [m] (3.36).
         cog_y_end: Torso point's y at the end [m] (3.36).
+        foot_z_start: Swing sole's height at the start [m] (3.41).
+        foot_z_end: Swing sole's height at the end [m] (3.41).
+        torso_pitch_start: phi_x at the start [rad], blended by w to ``torso_pitch_end``.
+        torso_pitch_end: phi_x at the end [rad] (0: the flat-ground case (2.37)).
+        foot_pitch_start: phi_p at the start [rad], blended by w to ``foot_pitch_end``.
+        foot_pitch_end: phi_p at the end [rad] (0: (2.38)).
         leg_length: Hip-to-ankle reach of a leg, l1 + l2 [m], for the reach check.
         hip_height: Height of the hips above the ankles of a flat foot on the
             floor, for the reach check [m] (0.5855 m at the thesis's q0).
@@ -56,13 +63,20 @@ class Gait:
     cog_y_end: float = 0.0
     leg_length: float = 0.6
     hip_height: float = 0.5855
+    foot_z_start: float = 0.0
+    foot_z_end: float = 0.0
+    torso_pitch_start: float = 0.0
+    torso_pitch_end: float = 0.0
+    foot_pitch_start: float = 0.0
+    foot_pitch_end: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("duration", "step_length", "apex_height", "cog_height", "leg_length", "hip_height"):
+        for name in ("duration", "apex_height", "cog_height", "leg_length", "hip_height"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise InvalidDesign(f"gait {name} = {v!r}, expected a finite number > 0")
-        for name in ("foot_start", "cog_y_start", "cog_y_end"):
+        for name in ("step_length", "foot_start", "cog_y_start", "cog_y_end", "foot_z_start", "foot_z_end",
+                     "torso_pitch_start", "torso_pitch_end", "foot_pitch_start", "foot_pitch_end"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or not math.isfinite(v):
                 raise InvalidDesign(f"gait {name} = {v!r}, expected a finite number")
@@ -99,7 +113,9 @@ def step_references(gait: Gait, plan: CogPlan, foot_form: str = "apex_max") -> S
     T = gait.duration
     y = line(t, T, gait.cog_y_start, gait.cog_y_end)
     fx = line(t, T, gait.foot_start, gait.foot_start + gait.step_length)
-    fz = swing_height(t, T, 0.0, 0.0, gait.apex_height, foot_form)
+    fz = swing_height(t, T, gait.foot_z_start, gait.foot_z_end, gait.apex_height, foot_form)
+    phx = line(t, T, gait.torso_pitch_start, gait.torso_pitch_end)
+    php = line(t, T, gait.foot_pitch_start, gait.foot_pitch_end)
     zero = np.zeros_like(t)
     reach = np.hypot(fx[0] - plan.x_cg, gait.hip_height - fz[0])
     worst = int(np.argmax(reach))
@@ -108,8 +124,8 @@ def step_references(gait: Gait, plan: CogPlan, foot_form: str = "apex_max") -> S
             f"at t = {t[worst]:.3f} s the swing ankle is {reach[worst]:.3f} m from its hip, the leg reaches "
             f"{gait.leg_length:.3f} m (step_length = {gait.step_length} m, foot_start = {gait.foot_start} m)"
         )
-    cog_pos = np.column_stack([plan.x_cg, y[0], np.full_like(t, gait.cog_height), zero])
-    cog_vel = np.column_stack([plan.xd_cg, y[1], zero, zero])
-    cog_acc = np.column_stack([plan.xdd_cg, y[2], zero, zero])
-    foot = tuple(np.column_stack([fx[k], fz[k], zero]) for k in range(3))
+    cog_pos = np.column_stack([plan.x_cg, y[0], np.full_like(t, gait.cog_height), phx[0]])
+    cog_vel = np.column_stack([plan.xd_cg, y[1], zero, phx[1]])
+    cog_acc = np.column_stack([plan.xdd_cg, y[2], zero, phx[2]])
+    foot = tuple(np.column_stack([fx[k], fz[k], php[k]]) for k in range(3))
     return StepReferences(time=t, cog=(cog_pos, cog_vel, cog_acc), foot=foot)  # type: ignore[arg-type]

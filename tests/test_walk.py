@@ -1,0 +1,120 @@
+"""Section 4.2.2: the state machine of Fig. 4.13 and multi-step walks."""
+
+import numpy as np
+import pytest
+
+from biped_pin import InvalidParameter
+from biped_pin.walk import StepStateMachine, WalkGait, WalkLog, steps_for_distance, walk, walk_to
+
+
+@pytest.fixture(scope="module")
+def walk4(robot):
+    return walk(robot, 4)
+
+
+@pytest.mark.parametrize("n, expected", [
+    (1, [0, 1, 2, 3, 0]),
+    (2, [0, 1, 2, 4, 5, 6, 0]),
+    (3, [0, 1, 2, 4, 5, 7, 8, 3, 0]),
+    (4, [0, 1, 2, 4, 5, 7, 8, 4, 5, 6, 0]),
+])
+def test_state_sequence_follows_fig_4_13(n, expected):
+    assert StepStateMachine(n).sequence() == expected
+
+
+def test_bad_step_count():
+    with pytest.raises(InvalidParameter, match="n_steps"):
+        StepStateMachine(0)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_walk_visits_states_with_the_right_leg_in_support(robot, n):
+    log = walk(robot, n)
+    seq = [int(s) for s in log.transitions[:, 2]]
+    assert [0] + seq == StepStateMachine(n).sequence()
+    legs = {1: "right", 4: "left", 7: "right", 3: "left", 6: "right"}
+    for state, leg in legs.items():
+        mask = log.state == state
+        if mask.any():
+            assert set(log.stance_leg[mask]) == {leg}, state
+
+
+def test_four_steps_advance_four_footprints_and_end_in_the_initial_posture(robot, walk4):
+    g = WalkGait()
+    # Final stance: the right foot (state 6), advanced n s along x.
+    np.testing.assert_allclose(walk4.landmark("right_sole")[-1], [4 * g.advance, 0, 0], atol=1e-5)
+    np.testing.assert_allclose(walk4.q[-1], robot.q0, atol=5e-4)  # tracking tolerance of the CT law
+    np.testing.assert_allclose(walk4.landmark("torso_point")[-1][0] - walk4.landmark("torso_point")[0][0],
+                               4 * g.advance, atol=5e-4)
+
+
+def test_cog_world_trajectory_is_continuous(walk4):
+    dt = walk4.time[1] - walk4.time[0]
+    assert np.allclose(np.diff(walk4.time), dt)
+    cog = walk4.landmark("torso_point")
+    vel = np.diff(cog, axis=0) / dt
+    acc = np.diff(vel, axis=0) / dt
+    # Position: no jump anywhere (steps of at most the CoG's speed times dt).
+    assert np.abs(np.diff(cog, axis=0)).max() < 0.5 * dt
+    # Velocity: no jump at the changes of base beyond those inside a step.
+    swaps = np.flatnonzero(np.diff(walk4.step_index)) + 1
+    inside = np.abs(np.diff(vel, axis=0)).max()
+    for k in swaps:
+        assert np.abs(vel[k] - vel[k - 1]).max() <= inside + 1e-12
+    assert np.isfinite(acc).all()
+
+
+def test_every_link_is_continuous_across_changes_of_base(walk4):
+    swaps = np.flatnonzero(np.diff(walk4.step_index)) + 1
+    for k in swaps:
+        jump = np.abs(walk4.landmarks[k] - walk4.landmarks[k - 1]).max()
+        typical = np.abs(walk4.landmarks[k + 1] - walk4.landmarks[k]).max()
+        assert jump < 2 * typical + 1e-9
+
+
+def test_feet_never_penetrate_the_floor_and_land_flat(robot, walk4):
+    for name in ("right_sole", "left_sole"):
+        assert walk4.landmark(name)[:, 2].min() > -2e-4  # (4.15)'s own sole sits 0.12 mm low
+    g = WalkGait()
+    soles = walk4.landmark("left_sole")
+    # The left foot lands where the plan says: s, 3 s ahead.
+    for k, x in ((2000, g.advance), (6000, 3 * g.advance)):
+        np.testing.assert_allclose(soles[k][[0, 2]], [x, 0.0], atol=5e-4)
+
+
+@pytest.mark.parametrize("law", ["ct", "pdg", "pid", "pd"])
+def test_zmp_over_a_four_step_walk(robot, law):
+    log = walk4_log = walk(robot, 4, controller=law)
+    assert walk4_log.zmp_margin.min() > 0.0, f"{law}: sagittal ZMP leaves the sole"
+    assert log.lateral_margin.min() < 0.0  # the documented lateral result (docs/errata.md)
+
+
+def test_walk_to_a_distance(robot):
+    n, rest = steps_for_distance(0.5)
+    assert (n, round(rest, 12)) == (3, 0.05)
+    log = walk_to(robot, 0.3)
+    assert log.step_index.max() == 2  # 2 steps: 3 single supports
+
+
+@pytest.mark.parametrize("d", [-0.1, 0.1, float("nan")])
+def test_bad_distance(d):
+    with pytest.raises(InvalidParameter, match="distance"):
+        steps_for_distance(d)
+
+
+def test_unreachable_gait_is_refused(robot):
+    from biped_pin import BipedError
+
+    with pytest.raises(BipedError, match="reach"):
+        walk(robot, 1, WalkGait(stride=0.7))
+
+
+def test_walk_log_round_trips(tmp_path, walk4):
+    p = walk4.save(tmp_path / "walk.npz")
+    back = WalkLog.load(p)
+    np.testing.assert_array_equal(back.landmarks, walk4.landmarks)
+    assert list(back.stance_leg[:2]) == ["right", "right"]
+    c = walk4.save_csv(tmp_path / "walk.csv")
+    lines = c.read_text().splitlines()
+    assert len(lines) == walk4.time.size + 1 and lines[0].startswith("time_s,state,step,stance_leg")
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["walk.csv", "walk.npz"]
