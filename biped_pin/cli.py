@@ -1,15 +1,101 @@
-"""The ``biped-pin`` command line. Library code does not print; this module does."""
+"""The ``biped-pin`` command line. Library code does not print; this module does.
+
+Exit codes: 0 success, 1 a run failed on its own terms (a typed biped-pin
+error), 2 bad usage or a bad value (one line on stderr naming the argument),
+130 interrupted.
+"""
 
 from __future__ import annotations
 
 import argparse
+import math
+import shutil
 import sys
+import tempfile
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 
 from biped_pin import __version__
 from biped_pin.errors import BipedError
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``biped-pin: error: ...`` and exit code 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        raise SystemExit(2)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if v < 1:
+        raise argparse.ArgumentTypeError(f"{v} must be >= 1")
+    return v
+
+
+def _positive_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v) or v <= 0:
+        raise argparse.ArgumentTypeError(f"{v} must be a finite number > 0")
+    return v
+
+
+def _nonnegative_float(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v) or v < 0:
+        raise argparse.ArgumentTypeError(f"{v} must be a finite number >= 0")
+    return v
+
+
+class _Staging:
+    """Write a run's outputs into a hidden folder, then move them into place.
+
+    An interrupted or failed run removes the folder: the output folder gets all
+    of a run's files or none.
+    """
+
+    def __init__(self, out: Path):
+        self.out = out
+        out.mkdir(parents=True, exist_ok=True)
+        self.dir = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
+
+    def commit(self) -> list[Path]:
+        moved = []
+        for p in sorted(self.dir.iterdir()):
+            target = self.out / p.name
+            p.replace(target)
+            moved.append(target)
+        self.dir.rmdir()
+        return moved
+
+    def abort(self) -> None:
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def _progress(total: int, desc: str):
+    from tqdm import tqdm
+
+    bar = tqdm(total=total, desc=desc, unit="phase", file=sys.stderr, disable=not sys.stderr.isatty())
+
+    def update(done: int, _total: int) -> None:
+        bar.n = done
+        bar.refresh()
+        if done == _total:
+            bar.close()
+
+    return update
 
 
 def _summary(args: argparse.Namespace) -> int:
@@ -19,7 +105,7 @@ def _summary(args: argparse.Namespace) -> int:
     robot = load_robot(args.urdf) if args.urdf else load_robot()
     m = robot.model
     print(f"biped-pin {__version__}: the seven-joint biped of the thesis (Table 2.1)")
-    print(f"{'link':<14}{'mass [kg]':>10}")
+    print(f"{'body':<14}{'mass [kg]':>10}")
     print(f"{'stance_foot':<14}{m.inertias[0].mass:>10.3f}")
     for j in range(1, m.njoints):
         print(f"{m.names[j]:<14}{m.inertias[j].mass:>10.3f}   (body moved by {m.names[j]})")
@@ -33,10 +119,79 @@ def _summary(args: argparse.Namespace) -> int:
     return 0
 
 
+def _walk(args: argparse.Namespace) -> int:
+    from biped_pin.figures import walk_figures
+    from biped_pin.model import load_robot
+    from biped_pin.walk import WalkGait, steps_for_distance, walk
+    from viewer import export_replay
+
+    robot = load_robot()
+    gait = WalkGait(duration=args.duration, stride=args.stride, apex_height=args.apex, lateral_shift=args.lateral_shift)
+    if args.distance is not None:
+        n, rest = steps_for_distance(args.distance, gait)
+        print(f"target {args.distance} m ahead: {n} steps of {gait.advance} m, stopping {rest:.3f} m short")
+    else:
+        n = args.steps
+    from biped_pin.walk import StepStateMachine
+
+    phases = len([s for s in StepStateMachine(n).sequence() if s in (1, 3, 4, 6, 7)])
+    stage = _Staging(Path(args.out))
+    try:
+        log = walk(robot, n, gait, controller=args.controller, dt=args.dt, progress=_progress(phases, "walking"))
+        log.save(stage.dir / "walk.npz")
+        log.save_csv(stage.dir / "walk.csv")
+        walk_figures(log, stage.dir, robot.params)
+        export_replay(robot, log, stage.dir / "replay.html")
+        written = stage.commit()
+    except BaseException:
+        stage.abort()
+        raise
+    report_i = int(np.argmin(log.zmp_margin))
+    print(f"walked {n} steps ({n * gait.advance:.2f} m) in {log.time[-1]:.1f} s with {log.controller}; "
+          f"minimum sagittal ZMP margin {log.zmp_margin[report_i] * 1e3:.1f} mm at t = {log.time[report_i]:.2f} s")
+    for p in written:
+        print(f"wrote {p}")
+    print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")
+    return 0
+
+
+def _view(args: argparse.Namespace) -> int:
+    import time
+
+    from biped_pin.model import load_robot
+    from biped_pin.walk import WalkLog
+    from viewer import serve
+
+    log = WalkLog.load(args.log)
+    robot = load_robot()
+    with serve(robot, log) as backend:
+        print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
+        try:
+            if args.seconds is not None:
+                time.sleep(args.seconds)
+            else:
+                while True:
+                    time.sleep(3600)
+        except KeyboardInterrupt:
+            pass
+    print("server closed")
+    return 0
+
+
 def _urdf(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
+    from biped_pin.params import THESIS_PARAMS
     from biped_pin.urdf import write_urdf
 
-    path = write_urdf(args.output)
+    p = THESIS_PARAMS
+    if args.torso_mass is not None:
+        p = replace(p, torso=replace(p.torso, mass=args.torso_mass))
+    if args.shin_length is not None:
+        p = replace(p, shin=replace(p.shin, length=args.shin_length))
+    if args.thigh_length is not None:
+        p = replace(p, thigh=replace(p.thigh, length=args.thigh_length))
+    path = write_urdf(args.output, p)
     print(f"wrote {path}")
     return 0
 
@@ -44,9 +199,10 @@ def _urdf(args: argparse.Namespace) -> int:
 def _errata(args: argparse.Namespace) -> int:
     from biped_pin.thesis import ERRATA
 
-    print(f"{'item':<9}{'kind':<10}printed -> corrected")
+    print(f"{'item':<9}{'kind':<10}printed -> corrected   [test]")
     for e in ERRATA:
-        print(f"{e.item:<9}{e.kind:<10}{e.printed} -> {e.corrected}")
+        print(f"{e.item:<9}{e.kind:<10}{e.printed} -> {e.corrected}   [{e.test}]")
+    print("the full list, with the items outside section 2.5: docs/errata.md")
     return 0
 
 
@@ -62,12 +218,20 @@ def _figures(args: argparse.Namespace) -> int:
     refs, jt = thesis_step(robot)
     pend = SpringFootPendulum()
     plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
-    written = chapter_3_figures(plan, refs, args.out)
-    logs = {}
-    for name, law in thesis_controllers(robot).items():
-        print(f"simulating the thesis step with {law.name} ...", flush=True)
-        logs[name] = simulate_step(robot, jt, law)
-    written += chapter_4_figures(logs, args.out, robot.params)
+    stage = _Staging(Path(args.out))
+    try:
+        chapter_3_figures(plan, refs, stage.dir)
+        laws = thesis_controllers(robot)
+        bar = _progress(len(laws), "simulating")
+        logs = {}
+        for i, (name, law) in enumerate(laws.items()):
+            logs[name] = simulate_step(robot, jt, law)
+            bar(i + 1, len(laws))
+        chapter_4_figures(logs, stage.dir, robot.params)
+        written = stage.commit()
+    except BaseException:
+        stage.abort()
+        raise
     for path in written:
         print(f"wrote {path}")
     return 0
@@ -75,28 +239,58 @@ def _figures(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with one sub-command per verb."""
-    parser = argparse.ArgumentParser(prog="biped-pin", description=__doc__)
+    parser = _Parser(prog="biped-pin", description="Gait studies of the seven-joint biped of the thesis.")
     parser.add_argument("--version", action="version", version=f"biped-pin {__version__}")
-    sub = parser.add_subparsers(dest="verb", required=True)
-    p = sub.add_parser("summary", help="load the robot and print masses, q0 and its CoG")
-    p.add_argument("--urdf", help="a URDF file instead of the built-in robot")
-    p.set_defaults(func=_summary)
-    p = sub.add_parser("urdf", help="write the URDF of Table 2.1")
-    p.add_argument("output", help="file to write")
-    p.set_defaults(func=_urdf)
+    sub = parser.add_subparsers(dest="verb", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("walk", help="simulate a walk; write the log, figures and a replay")
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--steps", type=_positive_int, default=4, help="changes of base (default 4)")
+    how.add_argument("--distance", type=_nonnegative_float, help="walk towards a target this far ahead [m]")
+    p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid"], default="ct",
+                   help="computed torque, PD, PD + gravity, PID (default ct)")
+    p.add_argument("--dt", type=_positive_float, default=1e-3, help="control period [s] (default 0.001)")
+    p.add_argument("--duration", type=_positive_float, default=2.0, help="single-support duration [s] (default 2)")
+    p.add_argument("--stride", type=_positive_float, default=0.3, help="swing-foot travel per step [m] (default 0.3)")
+    p.add_argument("--apex", type=_positive_float, default=0.04, help="swing-foot apex [m] (default 0.04)")
+    p.add_argument("--lateral-shift", type=_positive_float, default=0.04,
+                   help="torso-point lateral travel [m] (default 0.04)")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.set_defaults(func=_walk)
+
+    p = sub.add_parser("view", help="live browser playback of a saved walk log")
+    p.add_argument("log", help="a walk.npz written by 'biped-pin walk'")
+    p.add_argument("--seconds", type=_positive_float, help="stop after this long [s] (default: until Ctrl-C)")
+    p.set_defaults(func=_view)
+
     p = sub.add_parser("figures", help="regenerate the thesis figures of chapters 3 and 4")
     p.add_argument("--out", default="out/figures", help="folder to write into (default: out/figures)")
     p.set_defaults(func=_figures)
-    p = sub.add_parser("errata", help="print the thesis items found wrong")
+
+    p = sub.add_parser("urdf", help="write the URDF for Table 2.1 or changed parameters")
+    p.add_argument("output", help="file to write")
+    p.add_argument("--torso-mass", type=_positive_float, help="m4 [kg]")
+    p.add_argument("--shin-length", type=_positive_float, help="l1 = l6 [m]")
+    p.add_argument("--thigh-length", type=_positive_float, help="l2 = l5 [m]")
+    p.set_defaults(func=_urdf)
+
+    p = sub.add_parser("errata", help="print the table of printed vs verified thesis items")
     p.set_defaults(func=_errata)
+
+    p = sub.add_parser("summary", help="load the robot and print masses, q0 and its CoG")
+    p.add_argument("--urdf", help="a URDF file instead of the built-in robot")
+    p.set_defaults(func=_summary)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code (2 for usage, 1 for bad values)."""
+    """Run the command line; returns the exit code."""
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
     except BipedError as exc:
         print(f"biped-pin: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("biped-pin: interrupted; no partial output was left", file=sys.stderr)
+        return 130

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -16,6 +15,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from biped_pin.params import JOINT_NAMES, THESIS_PARAMS, BipedParams  # noqa: E402
 from biped_pin.simulate import StepLog  # noqa: E402
+from planners._io import write_text  # noqa: E402
 from planners.figures import save  # noqa: E402
 
 
@@ -65,24 +65,56 @@ def tracking_table(logs: Mapping[str, StepLog]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write_text(path: Path, text: str) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
-
-
 def chapter_4_figures(logs: Mapping[str, StepLog], folder: str | os.PathLike[str],
                       params: BipedParams | None = None) -> list[Path]:
     """Write Figs. 4.4-4.11 (PNG) and ``tracking.md`` (the table) into ``folder``."""
     out = Path(folder)
     paths = [save(joint_figure(logs, j), out / f"fig_4_{j + 4}.png") for j in range(7)]
     paths.append(save(reaction_torque_figure(logs, params), out / "fig_4_11.png"))
-    paths.append(_write_text(out / "tracking.md", tracking_table(logs)))
+    paths.append(write_text(out / "tracking.md", tracking_table(logs)))
+    return paths
+
+
+def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None = None) -> list[Path]:
+    """Figures of a :class:`~biped_pin.walk.WalkLog`: joint tracking, CoG/CoM/ZMP in the world,
+    and the reaction torque with its limits. Returns the PNG paths.
+    """
+    p = THESIS_PARAMS if params is None else params
+    out = Path(folder)
+    fig, axes = plt.subplots(7, 1, figsize=(10, 12), sharex=True, constrained_layout=True)
+    for j, ax in enumerate(axes):
+        ax.plot(log.time, log.q_d[:, j], "--", lw=1, label="$q_d$")
+        ax.plot(log.time, log.q[:, j], "-", lw=1, label="$q$")
+        ax.set_ylabel(f"$q_{j + 1}$ [rad]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right")
+    axes[0].set_title(f"joint tracking over the walk ({log.controller}); model coordinates, mirrored after each swap")
+    axes[-1].set_xlabel("t [s]")
+    paths = [save(fig, out / "walk_joints.png")]
+
+    fig, (a, b) = plt.subplots(2, 1, figsize=(10, 6), sharex=True, constrained_layout=True)
+    cog = log.landmark("torso_point")
+    for ax, k, label in ((a, 0, "x"), (b, 1, "y")):
+        ax.plot(log.time, cog[:, k], label="torso point")
+        ax.plot(log.time, log.com_world[:, k], label="centre of mass")
+        ax.plot(log.time, log.zmp_world[:, k], lw=0.8, label="ZMP")
+        ax.plot(log.time, log.stance_placement[:, k, 3], "k:", label="stance ankle")
+        ax.set_ylabel(f"world {label} [m]")
+        ax.grid(True, alpha=0.3)
+    a.legend(fontsize=8)
+    a.set_title("CoG, CoM and ZMP in the world")
+    b.set_xlabel("t [s]")
+    paths.append(save(fig, out / "walk_cog_zmp.png"))
+
+    fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)
+    ax.plot(log.time, log.reaction_torque, label=r"$\tau_R = \tau_1$")
+    fz = p.total_mass * p.gravity
+    ax.axhline(p.foot_length / 2 * fz, color="k", ls=":", label="static limits $\\pm (L/2) M g$")
+    ax.axhline(-p.foot_length / 2 * fz, color="k", ls=":")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[N m]")
+    ax.set_title("reaction torque at the stance ankle")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    paths.append(save(fig, out / "walk_reaction_torque.png"))
     return paths

@@ -8,7 +8,6 @@ period dt, holding the voltages over the period (zero-order hold).
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -33,6 +32,7 @@ from planners import (
     state_feedback_gains,
     step_references,
 )
+from planners._io import atomic_path
 
 Array = NDArray[np.float64]
 
@@ -143,19 +143,11 @@ class StepLog:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the log as .npz, whole or not at all."""
-        target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=".npz")
-        os.close(fd)
-        try:
-            data = asdict(self)
-            data["controller"] = np.array(self.controller)
+        data = asdict(self)
+        data["controller"] = np.array(self.controller)
+        with atomic_path(path, suffix=".npz") as tmp:
             np.savez_compressed(tmp, **data)
-            os.replace(tmp, target)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return target
+        return Path(path)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> StepLog:

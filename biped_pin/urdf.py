@@ -18,11 +18,11 @@ of mass are lc2 below the hip and lc1 below the knee.
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from biped_pin.params import THESIS_PARAMS, BipedParams, Link
+from planners._io import write_text
 
 URDF_PATH = Path(__file__).resolve().parent.parent / "urdf" / "biped7.urdf"
 """The committed URDF of the thesis robot (Table 2.1)."""
@@ -173,16 +173,4 @@ def write_urdf(path: str | os.PathLike[str], params: BipedParams | None = None) 
     Returns:
         The path written.
     """
-    target = Path(path)
-    text = urdf_string(params)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return target
+    return write_text(path, urdf_string(params))

@@ -15,7 +15,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -31,6 +30,7 @@ from biped_pin.motor import MotorBank
 from biped_pin.simulate import StepLog, joint_trajectory, simulate_step
 from biped_pin.support import LANDMARK_NAMES, RIGHT_STANCE_AT_ORIGIN, Stance, landmarks, swap_support
 from planners import Gait, SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains, step_references
+from planners._io import atomic_path
 
 Array = NDArray[np.float64]
 
@@ -203,18 +203,10 @@ class WalkLog:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the log as .npz, whole or not at all."""
-        target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=".npz")
-        os.close(fd)
-        try:
-            arrays: dict[str, Array] = {k: np.asarray(v) for k, v in self.__dict__.items()}
+        arrays: dict[str, Array] = {k: np.asarray(v) for k, v in self.__dict__.items()}
+        with atomic_path(path, suffix=".npz") as tmp:
             np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
-            os.replace(tmp, target)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return target
+        return Path(path)
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> WalkLog:
@@ -229,28 +221,20 @@ class WalkLog:
 
     def save_csv(self, path: str | os.PathLike[str]) -> Path:
         """Write the main signals as a flat CSV (one row per sample), whole or not at all."""
-        target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=".csv")
-        try:
-            with os.fdopen(fd, "w", newline="", encoding="utf-8") as fh:
-                w = csv.writer(fh)
-                cog = self.landmark("torso_point")
-                w.writerow(["time_s", "state", "step", "stance_leg"]
-                           + [f"q{j + 1}_rad" for j in range(7)] + [f"q{j + 1}_ref_rad" for j in range(7)]
-                           + [f"tau{j + 1}_Nm" for j in range(7)] + [f"V{j + 1}_V" for j in range(7)]
-                           + ["tau_R_Nm", "zmp_x_m", "zmp_y_m", "zmp_margin_m", "cog_x_m", "cog_y_m", "cog_z_m",
-                              "com_x_m", "com_y_m", "com_z_m"])
-                for k in range(self.time.size):
-                    w.writerow([f"{self.time[k]:.6f}", int(self.state[k]), int(self.step_index[k]), self.stance_leg[k]]
-                               + [f"{v:.9g}" for v in (*self.q[k], *self.q_d[k], *self.tau[k], *self.voltage[k])]
-                               + [f"{v:.9g}" for v in (self.reaction_torque[k], self.zmp_world[k, 0], self.zmp_world[k, 1],
-                                                       self.zmp_margin[k], *cog[k], *self.com_world[k])])
-            os.replace(tmp, target)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return target
+        with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            cog = self.landmark("torso_point")
+            w.writerow(["time_s", "state", "step", "stance_leg"]
+                       + [f"q{j + 1}_rad" for j in range(7)] + [f"q{j + 1}_ref_rad" for j in range(7)]
+                       + [f"tau{j + 1}_Nm" for j in range(7)] + [f"V{j + 1}_V" for j in range(7)]
+                       + ["tau_R_Nm", "zmp_x_m", "zmp_y_m", "zmp_margin_m", "cog_x_m", "cog_y_m", "cog_z_m",
+                          "com_x_m", "com_y_m", "com_z_m"])
+            for k in range(self.time.size):
+                w.writerow([f"{self.time[k]:.6f}", int(self.state[k]), int(self.step_index[k]), self.stance_leg[k]]
+                           + [f"{v:.9g}" for v in (*self.q[k], *self.q_d[k], *self.tau[k], *self.voltage[k])]
+                           + [f"{v:.9g}" for v in (self.reaction_torque[k], self.zmp_world[k, 0], self.zmp_world[k, 1],
+                                                   self.zmp_margin[k], *cog[k], *self.com_world[k])])
+        return Path(path)
 
 
 @dataclass(frozen=True)

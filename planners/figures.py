@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 import matplotlib
@@ -12,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from planners._io import atomic_path  # noqa: E402
 from planners.cog_plan import CogPlan  # noqa: E402
 from planners.gait import StepReferences  # noqa: E402
 
@@ -69,18 +69,12 @@ def figure_3_9(refs: StepReferences) -> Figure:
 
 def save(fig: Figure, path: str | os.PathLike[str]) -> Path:
     """Write a figure to ``path`` whole or not at all (temporary file, then rename)."""
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}.", suffix=target.suffix)
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, target)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return target
+    return Path(path)
 
 
 def chapter_3_figures(plan: CogPlan, refs: StepReferences, folder: str | os.PathLike[str]) -> list[Path]:
