@@ -29,6 +29,12 @@ class _Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
+def _usage(message: str) -> None:
+    """A bad value found after parsing: one line, exit code 2."""
+    sys.stderr.write(f"biped-pin: error: {message}\n")
+    raise SystemExit(2)
+
+
 def _positive_int(text: str) -> int:
     try:
         v = int(text)
@@ -127,7 +133,11 @@ def _walk(args: argparse.Namespace) -> int:
 
     robot = load_robot()
     gait = WalkGait(duration=args.duration, stride=args.stride, apex_height=args.apex, lateral_shift=args.lateral_shift)
+    if round(args.duration / args.dt) * args.dt - args.duration > 1e-9 * args.duration or args.dt > args.duration:
+        _usage(f"argument --dt: {args.dt} s does not divide the single-support duration {args.duration} s")
     if args.distance is not None:
+        if args.distance < gait.advance:
+            _usage(f"argument --distance: {args.distance} m is shorter than one step ({gait.advance} m)")
         n, rest = steps_for_distance(args.distance, gait)
         print(f"target {args.distance} m ahead: {n} steps of {gait.advance} m, stopping {rest:.3f} m short")
     else:

@@ -1,0 +1,108 @@
+"""The biped-pin command line: verbs, outputs, errors, interruption."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from biped_pin import urdf_string
+
+CLI = [sys.executable, "-m", "biped_pin"]
+
+
+def run(*args, **kw):
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=300, **kw)
+
+
+@pytest.mark.parametrize("verb", ["walk", "view", "figures", "urdf", "errata", "summary"])
+def test_help_on_every_verb(verb):
+    out = run(verb, "--help")
+    assert out.returncode == 0 and "usage: biped-pin" in out.stdout
+
+
+def test_walk_writes_every_output(tmp_path):
+    out = run("walk", "--steps", "1", "--controller", "pdg", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
+                     "walk_reaction_torque.png"]
+    assert "walked 1 steps (0.15 m)" in out.stdout and "replay.html" in out.stdout
+    from biped_pin.walk import WalkLog
+
+    log = WalkLog.load(tmp_path / "walk.npz")
+    assert log.controller == "PD + gravity" and log.time[-1] == pytest.approx(4.0)
+
+
+@pytest.mark.parametrize("args, name", [
+    (["walk", "--steps", "0"], "--steps"),
+    (["walk", "--steps", "two"], "--steps"),
+    (["walk", "--controller", "lqr"], "--controller"),
+    (["walk", "--dt", "-1"], "--dt"),
+    (["walk", "--dt", "0.003"], "--dt"),
+    (["walk", "--distance", "0.05"], "--distance"),
+    (["walk", "--stride", "nan"], "--stride"),
+    (["urdf", "x.urdf", "--torso-mass", "0"], "--torso-mass"),
+    (["fly"], "fly"),
+])
+def test_bad_arguments_exit_2_with_one_line(args, name, tmp_path):
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("biped-pin") and name in lines[0], out.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unreachable_gait_exits_1_with_one_line(tmp_path):
+    out = run("walk", "--steps", "1", "--stride", "0.9", "--out", str(tmp_path / "o"))
+    assert out.returncode == 1
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "reach" in lines[0]
+    assert list((tmp_path / "o").iterdir()) == []
+
+
+def test_interrupted_walk_leaves_no_partial_output(tmp_path):
+    proc = subprocess.Popen([*CLI, "walk", "--steps", "6", "--out", str(tmp_path)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_urdf_verb(tmp_path):
+    assert run("urdf", str(tmp_path / "a.urdf")).returncode == 0
+    assert (tmp_path / "a.urdf").read_text() == urdf_string()
+    assert run("urdf", str(tmp_path / "b.urdf"), "--torso-mass", "9.5").returncode == 0
+    from biped_pin import load_robot
+
+    r = load_robot(tmp_path / "b.urdf")
+    assert sum(i.mass for i in r.model.inertias) == pytest.approx(16.5 + 1.5)
+
+
+def test_errata_verb():
+    out = run("errata")
+    assert out.returncode == 0 and "h(1,2)" in out.stdout and "c_211" in out.stdout
+
+
+def test_view_serves_a_saved_log_and_closes(tmp_path):
+    assert run("walk", "--steps", "1", "--out", str(tmp_path)).returncode == 0
+    out = run("view", str(tmp_path / "walk.npz"), "--seconds", "1")
+    assert out.returncode == 0, out.stderr
+    assert "http://127.0.0.1:" in out.stdout and "server closed" in out.stdout
+
+
+def test_view_of_a_missing_log_is_one_line(tmp_path):
+    out = run("view", str(tmp_path / "none.npz"))
+    assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_figures_verb(tmp_path):
+    out = run("figures", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert {"fig_3_5.png", "fig_3_9.png", "fig_4_4.png", "fig_4_11.png", "tracking.md"} <= names
+    assert np.all([p.stat().st_size > 0 for p in tmp_path.iterdir()])

@@ -1,0 +1,159 @@
+"""The viewer: frames, the no-op backend, the HTML replay and the live server,
+in a real browser (headless Chromium) where one is installed."""
+
+import io
+import os
+import subprocess
+import time
+
+import numpy as np
+import pytest
+
+from biped_pin.walk import walk
+from tests.browser import find_browser, start_driver
+from viewer import NullBackend, export_replay, serve, walk_frames
+from viewer.backend import draw
+from viewer.frames import physical_name
+
+PARTS = {"right_foot_0", "right_foot_1", "right_shin_0", "right_thigh_0", "pelvis_0", "torso_0", "torso_1",
+         "left_thigh_0", "left_shin_0", "left_foot_0", "left_foot_1"}
+
+
+@pytest.fixture(scope="module")
+def log(robot):
+    return walk(robot, 2)
+
+
+def meshcat_servers() -> int:
+    out = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    return sum("meshcat.servers.zmqserver" in line for line in out.splitlines())
+
+
+def test_physical_names():
+    assert physical_name("stance_shin_0", "right") == "right_shin_0"
+    assert physical_name("swing_shin_0", "right") == "left_shin_0"
+    assert physical_name("stance_foot_1", "left") == "left_foot_1"
+    assert physical_name("pelvis_0", "left") == "pelvis_0"
+
+
+def test_frames_follow_the_walk(robot, log):
+    fr = walk_frames(robot, log, fps=30)
+    assert fr.time.size == int(log.time[-1] * 30) + 1  # 6 s walk: 181 frames
+    assert {p.name for p in fr.parts} == PARTS
+    # The drawn right sole plate sits on the right sole landmark at every frame.
+    idx = np.minimum(np.searchsorted(log.time, fr.time + log.time[0] - 1e-12), log.time.size - 1)
+    plate = next(p for p in fr.parts if p.name == "right_foot_0")
+    P = fr.poses["right_foot_0"]
+    sole = P[:, :3, 3] - P[:, :3, 2] * plate.size[2] / 2  # the plate's bottom face centre
+    np.testing.assert_allclose(sole, log.landmark("right_sole")[idx], atol=1e-12)
+    # Parts move continuously across the changes of base (no part jumps between legs).
+    for name, P in fr.poses.items():
+        assert np.abs(np.diff(P[:, :3, 3], axis=0)).max() < 0.05, name
+    assert fr.footprints.shape == (3, 4, 4)
+
+
+def test_null_backend_gets_robot_markers_footprints(robot, log):
+    b = NullBackend()
+    fr = walk_frames(robot, log)
+    draw(b, fr, 30.0)
+    assert {f"robot/{p}" for p in PARTS} <= set(b.objects)
+    assert {"markers/torso_point", "markers/com", "markers/zmp"} <= set(b.objects)
+    assert sum(k.startswith("footprints/") for k in b.objects) == 3
+    assert b.animation is not None and b.animation[0].time.size == fr.time.size
+
+
+@pytest.fixture(scope="module")
+def replay(robot, log, tmp_path_factory):
+    before = meshcat_servers()
+    path = export_replay(robot, log, tmp_path_factory.mktemp("replay") / "replay.html")
+    assert meshcat_servers() == before  # the export's server is gone
+    return path
+
+
+def test_replay_is_a_whole_self_contained_page(replay):
+    text = replay.read_text(encoding="utf-8")
+    assert text.lstrip().lower().startswith("<!doctype html") or text.lstrip().startswith("<html")
+    assert "http://" not in text.split("<script")[0]  # no external resources before the scripts
+    assert text.rstrip().endswith("</html>")
+    assert [p.name for p in replay.parent.iterdir()] == ["replay.html"]
+
+
+# Locally the browser tests skip when no Chromium is installed; in CI (CI=true) they must run.
+needs_browser = pytest.mark.skipif(find_browser() is None and os.environ.get("CI") != "true",
+                                   reason="no chromium + chromedriver on this machine")
+
+SCENE_JS = """
+const root = viewer.scene_tree.find(["meshcat"]);
+const kids = (n) => n ? Object.keys(n.children) : [];
+const robot = root.children["robot"], markers = root.children["markers"], feet = root.children["footprints"];
+const a = viewer.animator;
+let frames = 0;
+if (a.actions.length) { const c = a.actions[0].getClip(); frames = c.tracks.length ? c.tracks[0].times.length : 0; }
+return {top: kids(viewer.scene_tree), robot: kids(robot), markers: kids(markers), feet: kids(feet),
+        canvases: document.querySelectorAll("canvas").length, duration: a.duration, actions: a.actions.length,
+        frames: frames};
+"""
+
+
+def _check_page(driver, robot_log, fps=30.0):
+    time.sleep(1.0)
+    # JavaScript errors only: the live server has no favicon, a 404 the browser logs as "network".
+    errors = [e for e in driver.get_log("browser")
+              if e["level"] == "SEVERE" and not (e.get("source") == "network" and "favicon.ico" in e["message"])]
+    assert errors == [], errors
+    info = driver.execute_script(SCENE_JS)
+    assert info["canvases"] >= 1
+    assert "meshcat" in info["top"]
+    assert PARTS <= set(info["robot"])
+    assert {"torso_point", "com", "zmp"} <= set(info["markers"])
+    assert len(info["feet"]) == 3
+    n_frames = int(robot_log.time[-1] * fps) + 1
+    assert info["frames"] == n_frames
+    assert info["duration"] == pytest.approx((n_frames - 1) / fps, abs=1e-6)
+    # Robot-coloured (orange) pixels where the robot stands: the middle of the view.
+    from PIL import Image
+
+    img = np.asarray(Image.open(io.BytesIO(driver.get_screenshot_as_png())).convert("RGB")).astype(int)
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    orange = (r > 170) & (g > 70) & (g < 150) & (b < 70)
+    h, w = orange.shape
+    centre = orange[h // 5: 4 * h // 5, w // 3: 2 * w // 3].sum()
+    assert centre > 500, centre
+    assert orange.sum() - centre < centre  # and mostly there, not elsewhere
+
+
+@needs_browser
+def test_replay_in_a_real_browser(replay, log):
+    driver = start_driver()
+    try:
+        driver.get(replay.resolve().as_uri())
+        _check_page(driver, log)
+    finally:
+        driver.quit()
+
+
+@needs_browser
+def test_live_server_in_a_real_browser(robot, log):
+    before = meshcat_servers()
+    backend = serve(robot, log)
+    try:
+        assert backend.url.startswith("http://127.0.0.1:")
+        driver = start_driver()
+        try:
+            driver.get(backend.url)
+            _check_page(driver, log)
+        finally:
+            driver.quit()
+    finally:
+        backend.close()
+    time.sleep(0.2)
+    assert meshcat_servers() == before
+
+
+def test_two_live_servers_take_different_ports(robot, log):
+    before = meshcat_servers()
+    with serve(robot, log) as a, serve(robot, log) as b:
+        assert a.url != b.url  # the second finds the next free port
+        assert meshcat_servers() == before + 2
+    time.sleep(0.2)
+    assert meshcat_servers() == before
