@@ -247,6 +247,51 @@ def _figures(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from biped_pin.study import expand, load_space, plot_metric, sweep, write_table
+
+    out = Path(args.out)
+    if out.suffix not in (".parquet", ".csv"):
+        _usage(f"argument --out: {args.out!r} must end in .parquet or .csv")
+    space, fixed = load_space(args.space)
+    samples = expand(space, fixed)  # a bad space stops here, before any work
+    client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            _usage("argument --scheduler: Dask's 'distributed' is not installed (pip install 'biped-pin[dask]')")
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except OSError as exc:
+            print(f"biped-pin: error: cannot reach the Dask scheduler at {args.scheduler}: {exc}", file=sys.stderr)
+            return 1
+        executor = client.get_executor()
+    else:
+        from biped_pin.study import default_executor
+
+        executor = default_executor(args.workers) if args.workers != 1 else "serial"
+    store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
+    try:
+        table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
+    finally:
+        if client is not None:
+            client.close()
+        elif not isinstance(executor, str):
+            executor.shutdown()
+    write_table(table, out)
+    if not args.store:
+        store.unlink(missing_ok=True)  # the results are whole: the resume file has done its job
+    ok = int(table["completed"].sum())
+    print(f"{len(table)} walks ({table.attrs['computed']} computed now), {ok} completed; wrote {out}")
+    if args.plot:
+        if not (args.x and args.y):
+            _usage("argument --plot: needs --x and --y, the two parameters to plot over")
+        png = plot_metric(table, args.plot, args.x, args.y, out.with_suffix(".png"))
+        print(f"wrote {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with one sub-command per verb."""
     parser = _Parser(prog="biped-pin", description="Gait studies of the seven-joint biped of the thesis.")
@@ -283,6 +328,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--shin-length", type=_positive_float, help="l1 = l6 [m]")
     p.add_argument("--thigh-length", type=_positive_float, help="l2 = l5 [m]")
     p.set_defaults(func=_urdf)
+
+    p = sub.add_parser("sweep", help="run a parameter sweep of walks on all cores or a Dask cluster")
+    p.add_argument("space", help="a TOML file with a [grid] table or [[sample]] tables, and optional [fixed]")
+    p.add_argument("--workers", type=_positive_int, help="local worker processes (default: all cores; 1: serial)")
+    p.add_argument("--scheduler", help="a Dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--out", default="results.parquet", help="results table, .parquet or .csv (default results.parquet)")
+    p.add_argument("--store", help="resume file (JSON lines); default: beside --out, removed when done")
+    p.add_argument("--plot", metavar="METRIC", help="also plot this metric over --x and --y")
+    p.add_argument("--x", help="parameter along the plot's x axis")
+    p.add_argument("--y", help="parameter along the plot's y axis")
+    p.set_defaults(func=_sweep)
 
     p = sub.add_parser("errata", help="print the table of printed vs verified thesis items")
     p.set_defaults(func=_errata)

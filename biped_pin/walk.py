@@ -15,6 +15,7 @@ from __future__ import annotations
 import csv
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -29,7 +30,16 @@ from biped_pin.model import BipedRobot
 from biped_pin.motor import MotorBank
 from biped_pin.simulate import StepLog, joint_trajectory, simulate_step
 from biped_pin.support import LANDMARK_NAMES, RIGHT_STANCE_AT_ORIGIN, Stance, landmarks, swap_support
-from planners import Gait, SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains, step_references
+from planners import (
+    THESIS_OBSERVER_POLES,
+    THESIS_POLES,
+    Gait,
+    SpringFootPendulum,
+    observer_gains,
+    plan_cog_x,
+    state_feedback_gains,
+    step_references,
+)
 from planners._io import atomic_path
 
 Array = NDArray[np.float64]
@@ -276,6 +286,8 @@ def walk(
     pendulum: SpringFootPendulum | None = None,
     start: Stance = RIGHT_STANCE_AT_ORIGIN,
     progress=None,
+    poles: Sequence[float] = THESIS_POLES,
+    observer_poles: Sequence[float] = THESIS_OBSERVER_POLES,
 ) -> WalkLog:
     """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
 
@@ -291,6 +303,8 @@ def walk(
         pendulum: The CoG planner's model (Table 3.1 when omitted).
         start: The stance of state 1: right foot at the world origin.
         progress: Optional callable(done_phases, total_phases) for a progress bar.
+        poles: The CoG planner's state-feedback poles [1/s] ((3.28) by default).
+        observer_poles: Its observer's poles [1/s] (twice (3.28) by default).
 
     Raises:
         InvalidParameter: n_steps < 1 or a bad gait.
@@ -302,7 +316,7 @@ def walk(
     g = WalkGait() if gait is None else gait
     law = thesis_controllers(robot, motors)[controller] if isinstance(controller, str) else controller
     pend = SpringFootPendulum() if pendulum is None else pendulum
-    k_fb, l_obs = state_feedback_gains(pend), observer_gains(pend)
+    k_fb, l_obs = state_feedback_gains(pend, poles), observer_gains(pend, observer_poles)
     z_cg = float(task_position(robot.q0)[2])
 
     phases: list[_Phase] = []

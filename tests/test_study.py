@@ -1,0 +1,134 @@
+"""Parameter sweeps: executors agree, failures are rows, a sweep resumes."""
+
+import concurrent.futures as cf
+import json
+import subprocess
+import sys
+
+import pytest
+
+from biped_pin import InvalidParameter
+from biped_pin.study import METRICS, expand, load_space, sample_id, sweep
+
+SPACE = {"stride": [0.2, 0.3], "controller": ["ct", "pd"]}
+FIXED = {"n_steps": 1}
+
+
+def _same(a, b):
+    cols = [c for c in a.columns if c != "wall_time_s"]
+    assert list(a.columns) == list(b.columns)
+    assert a[cols].equals(b[cols])
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return sweep(SPACE, executor="serial", progress=False, fixed=FIXED)
+
+
+def test_rows_and_metrics(serial):
+    assert len(serial) == 4 and serial.attrs["computed"] == 4
+    assert set(METRICS) <= set(serial.columns)
+    assert serial["completed"].all()
+    # A longer stride walks farther: 1 step advances stride / 2 (to the tracking
+    # error: sub-millimetre for computed torque, about 7 mm for PD's (2.74) offset).
+    for _, row in serial.iterrows():
+        tol = 1e-3 if row["controller"] == "ct" else 1e-2
+        assert row["distance_m"] == pytest.approx(row["stride"] / 2, abs=tol)
+    assert (serial["energy_J"] > 0).all()
+
+
+def test_process_pool_gives_the_same_table(serial):
+    with cf.ProcessPoolExecutor(max_workers=2) as ex:
+        pool = sweep(SPACE, executor=ex, progress=False, fixed=FIXED)
+    _same(serial, pool)
+
+
+def test_dask_local_cluster_gives_the_same_table(serial):
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        table = sweep(SPACE, executor=client.get_executor(), progress=False, fixed=FIXED)
+    _same(serial, table)
+
+
+def test_failing_samples_are_rows_with_reasons():
+    table = sweep([{"stride": 0.9}, {"stride": 0.3, "omega": 1.0, "controller": "pd"}, {"stride": 0.3}],
+                  executor="serial", progress=False, fixed=FIXED)
+    assert list(table["completed"]) == [False, False, True]
+    assert "reach" in table["reason"][0]
+    assert table["reason"][1].startswith(("zmp", "diverged"))
+    assert table["reason"][2] == ""
+
+
+class _Interrupting(cf.Executor):
+    """Runs samples in this process and stops the sweep after ``limit`` results."""
+
+    def __init__(self, limit):
+        self.limit, self.ran = limit, 0
+
+    def submit(self, fn, *args, **kwargs):
+        fut = cf.Future()
+        if self.ran >= self.limit:
+            fut.set_exception(KeyboardInterrupt())
+        else:
+            self.ran += 1
+            fut.set_result(fn(*args, **kwargs))
+        return fut
+
+
+def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, serial):
+    store = tmp_path / "store.jsonl"
+    with pytest.raises(KeyboardInterrupt):
+        sweep(SPACE, executor=_Interrupting(2), progress=False, store=store, fixed=FIXED)
+    rows = [json.loads(line) for line in store.read_text().splitlines()]
+    assert len(rows) == 2
+    store.write_text(store.read_text() + '{"sample_id": "cut mid-li')  # a line the interruption cut
+    resumed = sweep(SPACE, executor="serial", progress=False, store=store, fixed=FIXED)
+    assert resumed.attrs["computed"] == 2
+    _same(serial, resumed)
+    again = sweep(SPACE, executor="serial", progress=False, store=store, fixed=FIXED)
+    assert again.attrs["computed"] == 0
+
+
+@pytest.mark.parametrize("space, words", [
+    ({"stride": []}, "empty range"),
+    ({"strid": [0.3]}, "unknown parameter"),
+    ({"stride": [-0.3]}, "stride"),
+    ({"controller": ["lqr"]}, "controller"),
+    ({"stride": 0.3}, "must list its values"),
+])
+def test_bad_space_is_refused_before_any_work(space, words):
+    with pytest.raises(InvalidParameter, match=words):
+        sweep(space, executor=_Interrupting(0), progress=False)
+
+
+def test_sample_id_is_stable():
+    a = expand({"stride": [0.3]}, FIXED)[0]
+    assert sample_id(a) == sample_id(dict(reversed(list(a.items()))))
+
+
+def test_toml_space_and_cli(tmp_path):
+    space = tmp_path / "space.toml"
+    space.write_text('[grid]\nstride = [0.2, 0.3]\napex_height = [0.03, 0.04]\n[fixed]\nn_steps = 1\n')
+    grid, fixed = load_space(space)
+    assert grid == {"stride": [0.2, 0.3], "apex_height": [0.03, 0.04]} and fixed == {"n_steps": 1}
+    out = tmp_path / "results.csv"
+    cmd = [sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out),
+           "--plot", "energy_J", "--x", "stride", "--y", "apex_height"]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    import pandas as pd
+
+    table = pd.read_csv(out)
+    assert len(table) == 4 and table["completed"].all()
+    assert (tmp_path / "results.png").stat().st_size > 10_000
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["results.csv", "results.png", "space.toml"]
+
+
+def test_cli_bad_space_exits_with_one_line(tmp_path):
+    space = tmp_path / "space.toml"
+    space.write_text("[grid]\nwings = [2]\n")
+    run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--out", str(tmp_path / "r.csv")],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 1
+    assert len(run.stderr.strip().splitlines()) == 1 and "wings" in run.stderr
