@@ -45,24 +45,22 @@ def _positive_int(text: str) -> int:
     return v
 
 
-def _positive_float(text: str) -> float:
+def _number(text: str, minimum: float, strict: bool) -> float:
     try:
         v = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"{v} must be a finite number > 0")
+    if not math.isfinite(v) or v < minimum or (strict and v == minimum):
+        raise argparse.ArgumentTypeError(f"{v} must be a finite number {'>' if strict else '>='} {minimum:g}")
     return v
+
+
+def _positive_float(text: str) -> float:
+    return _number(text, 0.0, strict=True)
 
 
 def _nonnegative_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"{v} must be a finite number >= 0")
-    return v
+    return _number(text, 0.0, strict=False)
 
 
 class _Staging:

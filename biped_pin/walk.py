@@ -40,6 +40,7 @@ from planners import (
     state_feedback_gains,
     step_references,
 )
+from planners._checks import check_fields
 from planners._io import atomic_path
 
 Array = NDArray[np.float64]
@@ -139,10 +140,7 @@ class WalkGait:
     lateral_shift: float = 0.04
 
     def __post_init__(self) -> None:
-        for name in ("duration", "stride", "apex_height", "lateral_shift"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise InvalidParameter(f"gait {name} = {v!r}, expected a finite number > 0")
+        check_fields(self, ("duration", "stride", "apex_height", "lateral_shift"), "gait", InvalidParameter)
 
     @property
     def advance(self) -> float:

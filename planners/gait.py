@@ -8,12 +8,12 @@ flat-ground case of (2.37)-(2.38)). Positions are in the stance-sole frame [m].
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from planners._checks import check_fields
 from planners.cog_plan import CogPlan, steps_in
 from planners.errors import InvalidDesign, UnreachableStep
 from planners.trajectories import line, swing_height
@@ -71,15 +71,10 @@ class Gait:
     foot_pitch_end: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("duration", "apex_height", "cog_height", "leg_length", "hip_height"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
-                raise InvalidDesign(f"gait {name} = {v!r}, expected a finite number > 0")
-        for name in ("step_length", "foot_start", "cog_y_start", "cog_y_end", "foot_z_start", "foot_z_end",
-                     "torso_pitch_start", "torso_pitch_end", "foot_pitch_start", "foot_pitch_end"):
-            v = getattr(self, name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise InvalidDesign(f"gait {name} = {v!r}, expected a finite number")
+        check_fields(self, ("duration", "apex_height", "cog_height", "leg_length", "hip_height"), "gait", InvalidDesign)
+        check_fields(self, ("step_length", "foot_start", "cog_y_start", "cog_y_end", "foot_z_start", "foot_z_end",
+                            "torso_pitch_start", "torso_pitch_end", "foot_pitch_start", "foot_pitch_end"),
+                     "gait", InvalidDesign, positive=False)
 
 
 @dataclass(frozen=True)

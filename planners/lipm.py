@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from planners._checks import check_fields
 from planners.errors import InvalidDesign
 
 Array = NDArray[np.float64]
@@ -38,10 +39,7 @@ class SpringFootPendulum:
     gravity: float = 9.8
 
     def __post_init__(self) -> None:
-        for name in ("mass", "length", "foot_inertia", "spring_stiffness", "gravity"):
-            value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
-                raise InvalidDesign(f"pendulum {name} = {value!r}, expected a finite number > 0")
+        check_fields(self, ("mass", "length", "foot_inertia", "spring_stiffness", "gravity"), "pendulum", InvalidDesign)
 
     @property
     def rod_inertia(self) -> float:
