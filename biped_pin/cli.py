@@ -129,6 +129,13 @@ def _walk(args: argparse.Namespace) -> int:
     from biped_pin.walk import WalkGait, steps_for_distance, walk
     from viewer import export_replay
 
+    if args.robot != "thesis":
+        from biped_pin.robots import REGISTRY
+
+        if args.robot not in REGISTRY:
+            _usage(f"argument --robot: unknown robot {args.robot!r}; expected one of {sorted(REGISTRY)}")
+        _usage(f"argument --robot: walking {args.robot} is not available yet (only its IK and the comparison: "
+               "'biped-pin robots --compare')")
     robot = load_robot()
     gait = WalkGait(duration=args.duration, stride=args.stride, apex_height=args.apex, lateral_shift=args.lateral_shift)
     if round(args.duration / args.dt) * args.dt - args.duration > 1e-9 * args.duration or args.dt > args.duration:
@@ -290,6 +297,26 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _robots(args: argparse.Namespace) -> int:
+    from biped_pin.robots import compare, comparison_markdown, list_robots, load_biped
+
+    print(f"{'robot':<12}{'source':<22}{'mass [kg]':>10}  walk")
+    for spec in list_robots():
+        try:
+            mass = f"{load_biped(spec.name).mass:10.3f}"
+        except BipedError as exc:
+            mass = f"{'-':>10}"
+            spec_note = f"cannot load: {exc}"
+        else:
+            spec_note = ("yes" if spec.name == "thesis" else "not yet: IK and comparison only") \
+                if spec.walkable else f"no: {spec.why}"
+        print(f"{spec.name:<12}{spec.source:<22}{mass}  {spec_note}")
+    if args.compare:
+        print()
+        print(comparison_markdown(compare()), end="")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with one sub-command per verb."""
     parser = _Parser(prog="biped-pin", description="Gait studies of the seven-joint biped of the thesis.")
@@ -309,6 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--lateral-shift", type=_positive_float, default=0.04,
                    help="torso-point lateral travel [m] (default 0.04)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--robot", default="thesis", help="robot to walk (default thesis; see 'biped-pin robots')")
     p.set_defaults(func=_walk)
 
     p = sub.add_parser("view", help="live browser playback of a saved walk log")
@@ -337,6 +365,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--x", help="parameter along the plot's x axis")
     p.add_argument("--y", help="parameter along the plot's y axis")
     p.set_defaults(func=_sweep)
+
+    p = sub.add_parser("robots", help="list the bipeds that can be loaded; --compare for the comparison table")
+    p.add_argument("--compare", action="store_true", help="also print the comparison with the thesis robot")
+    p.set_defaults(func=_robots)
 
     p = sub.add_parser("errata", help="print the table of printed vs verified thesis items")
     p.set_defaults(func=_errata)

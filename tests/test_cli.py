@@ -106,3 +106,14 @@ def test_figures_verb(tmp_path):
     names = {p.name for p in tmp_path.iterdir()}
     assert {"fig_3_5.png", "fig_3_9.png", "fig_4_4.png", "fig_4_11.png", "tracking.md"} <= names
     assert np.all([p.stat().st_size > 0 for p in tmp_path.iterdir()])
+
+
+def test_robots_verb():
+    out = run("robots")
+    assert out.returncode == 0
+    assert "talos_legs" in out.stdout and "point feet" in out.stdout
+
+
+def test_walk_other_robot_is_refused_clearly(tmp_path):
+    out = run("walk", "--robot", "g1", "--out", str(tmp_path / "o"))
+    assert out.returncode == 2 and "--robot" in out.stderr and len(out.stderr.strip().splitlines()) == 1

@@ -1,0 +1,129 @@
+"""Other bipeds: loading, the numerical IK, the comparison with the thesis robot."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from biped_pin import ModelLoadError, UnreachableTarget
+from biped_pin.ik import solve_ik
+from biped_pin.robots import (
+    REGISTRY,
+    com_height,
+    compare,
+    derived_pendulum,
+    list_robots,
+    load_biped,
+    single_support_tasks,
+    solve_numeric_ik,
+    thesis_tasks,
+)
+
+pytest.importorskip("example_robot_data")
+FLOATING = ["talos_legs", "g1"]
+
+
+@pytest.fixture(scope="module", params=FLOATING)
+def biped(request):
+    return load_biped(request.param)
+
+
+def test_registry_lists_the_thesis_robot_and_others():
+    names = [s.name for s in list_robots()]
+    assert names[0] == "thesis" and {"talos_legs", "g1", "bolt"} <= set(names)
+    assert not REGISTRY["bolt"][0].walkable and "point feet" in REGISTRY["bolt"][0].why
+
+
+def test_unknown_robot():
+    with pytest.raises(ModelLoadError, match="unknown robot"):
+        load_biped("atlas")
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1", "bolt"])
+def test_mass_and_com_agree_with_pinocchio_on_the_raw_urdf(name):
+    import example_robot_data as erd
+
+    b = load_biped(name)
+    raw = erd.load(name)  # the URDF as example-robot-data ships it, parsed by Pinocchio
+    assert b.mass == pytest.approx(sum(i.mass for i in raw.model.inertias), rel=1e-12)
+    q = b.q0.copy()
+    c_ours = pin.centerOfMass(b.robot.model, b.robot.data, q)
+    c_raw = pin.centerOfMass(raw.model, raw.model.createData(), q)
+    np.testing.assert_allclose(c_ours, c_raw, atol=1e-12)
+
+
+def test_standing_posture_puts_the_right_sole_flat_at_the_origin(biped):
+    m, d = biped.robot.model, biped.robot.data
+    pin.framesForwardKinematics(m, d, biped.q0)
+    sole = d.oMf[m.getFrameId(biped.spec.right_sole)]
+    np.testing.assert_allclose(sole.translation, 0.0, atol=1e-12)
+    np.testing.assert_allclose(sole.rotation[2], [0, 0, 1], atol=1e-12)
+
+
+def test_numeric_ik_reaches_planned_references(biped):
+    """A middle step's references (CoM swept over the stance foot at a walking height
+    5 cm below standing, swing sole on the parabola) are reached to 1e-6, sample by
+    sample. (At the standing height G1's nearly straight legs cannot carry the CoM
+    over one foot: the IK says so, with the task and the residual.)"""
+    from planners import line, swing_height
+
+    m, d = biped.robot.model, biped.robot.data
+    pin.framesForwardKinematics(m, d, biped.q0)
+    sw0 = d.oMf[m.getFrameId(biped.spec.left_sole)].copy()
+    h = com_height(biped) - 0.05
+    t = np.linspace(0, 2.0, 21)
+    cx = line(t, 2.0, -0.05, 0.05)[0]
+    fx = line(t, 2.0, -0.1, 0.1)[0]
+    fz = swing_height(t, 2.0, 0.0, 0.0, 0.04)[0]
+    q = biped.q0
+    for k in range(t.size):
+        target = pin.SE3(sw0.rotation, np.array([fx[k], sw0.translation[1], fz[k]]))
+        q, _ = solve_numeric_ik(biped.robot, single_support_tasks(biped, [cx[k], 0.0, h], target), q, tol=1e-9)
+        pin.framesForwardKinematics(m, d, q)
+        np.testing.assert_allclose(pin.centerOfMass(m, d, q), [cx[k], 0.0, h], atol=1e-6)
+        np.testing.assert_allclose(d.oMf[m.getFrameId(biped.spec.left_sole)].translation, target.translation, atol=1e-6)
+        assert np.all(q[7:] >= m.lowerPositionLimit[7:] - 1e-12) and np.all(q[7:] <= m.upperPositionLimit[7:] + 1e-12)
+
+
+def test_numeric_ik_reports_unreachable(biped):
+    m, d = biped.robot.model, biped.robot.data
+    pin.framesForwardKinematics(m, d, biped.q0)
+    far = d.oMf[m.getFrameId(biped.spec.left_sole)].copy()
+    far.translation = far.translation + np.array([3.0, 0, 0])
+    with pytest.raises(UnreachableTarget, match="swing sole|centre of mass"):
+        solve_numeric_ik(biped.robot, single_support_tasks(biped, [0.0, 0.0, com_height(biped)], far), biped.q0,
+                         max_iter=60)
+
+
+def test_thesis_robot_generic_ik_equals_closed_form(robot):
+    """The thesis step's references solved by DLS give the closed form's joints."""
+    from biped_pin.simulate import thesis_step
+
+    refs, jt = thesis_step(robot)
+    b = load_biped("thesis")
+    q = robot.q0.copy()
+    for k in range(0, refs.time.size, 100):
+        c, f = refs.cog[0][k], refs.foot[0][k]
+        q, _ = solve_numeric_ik(b.robot, thesis_tasks(c[:3], c[3], f[:2], f[2]), q, tol=1e-12)
+        np.testing.assert_allclose(q, jt.q[k], atol=1e-9)
+    closed = solve_ik(refs.cog[0][-1, :3], refs.foot[0][-1, :2]).q
+    np.testing.assert_allclose(q, closed, atol=1e-9)
+
+
+def test_derived_pendulum_of_the_thesis_robot():
+    b = load_biped("thesis")
+    pend = derived_pendulum(b)
+    assert pend.mass == pytest.approx(16.5)
+    # Kr / (M g l) is the thesis's 12.4; l is the robot's own CoM height.
+    assert pend.spring_stiffness / (pend.mass * pend.gravity * pend.length) == pytest.approx(1500 / (16.5 * 9.8 * 0.75))
+    assert pend.length == pytest.approx(com_height(b))
+
+
+def test_comparison_table():
+    rows = {r["robot"]: r for r in compare()}
+    assert set(rows) == {"thesis", "talos_legs", "g1"}
+    assert rows["talos_legs"]["mass_kg"] == pytest.approx(48.707, abs=1e-3)
+    # The thesis robot's pendulum plan fits its 0.34 m sole; the others' soles are
+    # too short for the thesis's timing: the test states the limit they hit.
+    assert rows["thesis"]["pendulum_zmp_margin_m"] > 0
+    assert rows["talos_legs"]["pendulum_zmp_margin_m"] < 0 and rows["g1"]["pendulum_zmp_margin_m"] < 0
+    assert rows["thesis"]["achievable_stride_m"] > 0.3  # Table 4.2's stride is within reach
