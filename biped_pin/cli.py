@@ -130,12 +130,7 @@ def _walk(args: argparse.Namespace) -> int:
     from viewer import export_replay
 
     if args.robot != "thesis":
-        from biped_pin.robots import REGISTRY
-
-        if args.robot not in REGISTRY:
-            _usage(f"argument --robot: unknown robot {args.robot!r}; expected one of {sorted(REGISTRY)}")
-        _usage(f"argument --robot: walking {args.robot} is not available yet (only its IK and the comparison: "
-               "'biped-pin robots --compare')")
+        return _walk_other(args)
     robot = load_robot()
     gait = WalkGait(duration=args.duration, stride=args.stride, apex_height=args.apex, lateral_shift=args.lateral_shift)
     if round(args.duration / args.dt) * args.dt - args.duration > 1e-9 * args.duration or args.dt > args.duration:
@@ -168,6 +163,62 @@ def _walk(args: argparse.Namespace) -> int:
         print(f"wrote {p}")
     print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")
     return 0
+
+
+def _walk_other(args: argparse.Namespace) -> int:
+    from biped_pin.biped_walk import walk_biped
+    from biped_pin.robots import REGISTRY, load_biped
+
+    if args.robot not in REGISTRY:
+        _usage(f"argument --robot: unknown robot {args.robot!r}; expected one of {sorted(REGISTRY)}")
+    spec = REGISTRY[args.robot][0]
+    if not spec.walkable:
+        _usage(f"argument --robot: {args.robot} cannot walk here: {spec.why}")
+    if args.distance is not None:
+        _usage("argument --distance: only the thesis robot walks to a distance; give --steps")
+    b = load_biped(args.robot)
+    stage = _Staging(Path(args.out))
+    try:
+        log = walk_biped(b, args.steps, stride=args.stride, duration=args.duration, apex=args.apex)
+        log.save(stage.dir / "walk.npz")
+        _biped_walk_figure(log, stage.dir / "walk_cog_zmp.png")
+        written = stage.commit()
+    except BaseException:
+        stage.abort()
+        raise
+    margin, t, phase = log.min_margin()
+    print(f"{args.robot}: {args.steps} single supports with double supports between them (IK of the plan, "
+          f"ZMP from the floating-base inverse dynamics); minimum ZMP margin {margin * 1e3:.1f} mm at t = {t:.2f} s "
+          f"({phase})")
+    for p in written:
+        print(f"wrote {p}")
+    print("no 3D replay for this robot yet (its meshes are not drawn by the viewer)")
+    return 0
+
+
+def _biped_walk_figure(log, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from planners.figures import save
+
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8), sharex=True, constrained_layout=True)
+    for k, ax in enumerate(axes[:2]):
+        ax.plot(log.time, log.com[:, k], label="CoM reference")
+        ax.plot(log.time, log.zmp[:, k], lw=0.8, label="ZMP (inverse dynamics)")
+        ax.plot(log.time, log.soles[:, 0, k], "k:", label="right sole")
+        ax.plot(log.time, log.soles[:, 1, k], "k--", lw=0.8, label="left sole")
+        ax.set_ylabel(f"world {'xy'[k]} [m]")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=8)
+    axes[2].plot(log.time, log.margin * 1e3)
+    axes[2].axhline(0, color="k", lw=0.8)
+    axes[2].set_ylabel("ZMP margin [mm]")
+    axes[2].set_xlabel("t [s]")
+    axes[2].grid(True, alpha=0.3)
+    save(fig, path)
 
 
 def _view(args: argparse.Namespace) -> int:
@@ -308,7 +359,7 @@ def _robots(args: argparse.Namespace) -> int:
             mass = f"{'-':>10}"
             spec_note = f"cannot load: {exc}"
         else:
-            spec_note = ("yes" if spec.name == "thesis" else "not yet: IK and comparison only") \
+            spec_note = ("yes" if spec.name == "thesis" else "yes: planned motion, inverse-dynamics ZMP, no motors") \
                 if spec.walkable else f"no: {spec.why}"
         print(f"{spec.name:<12}{spec.source:<22}{mass}  {spec_note}")
     if args.compare:

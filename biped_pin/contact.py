@@ -41,7 +41,9 @@ class GroundReaction:
 def ground_reaction(model: pin.Model, data: pin.Data, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike) -> GroundReaction:
     """Ground reaction for one state and acceleration (the links' model, no armature)."""
     pin.rnea(model, data, np.asarray(q, float), np.asarray(qd, float), np.asarray(qdd, float))
-    f1 = data.oMi[1].act(data.f[1])  # foot on shin, in the stance frame, about its origin
+    # RNEA updates liMi but not oMi: joint 1 hangs from the base, so its placement
+    # in the stance frame is liMi[1].
+    f1 = data.liMi[1].act(data.f[1])  # foot on shin, in the stance frame, about its origin
     foot = model.inertias[0]
     weight = foot.mass * model.gravity.linear
     F = f1.linear - weight

@@ -114,6 +114,14 @@ def test_robots_verb():
     assert "talos_legs" in out.stdout and "point feet" in out.stdout
 
 
-def test_walk_other_robot_is_refused_clearly(tmp_path):
-    out = run("walk", "--robot", "g1", "--out", str(tmp_path / "o"))
-    assert out.returncode == 2 and "--robot" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+def test_walk_another_robot(tmp_path):
+    out = run("walk", "--robot", "talos_legs", "--steps", "2", "--stride", "0.2", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["walk.npz", "walk_cog_zmp.png"]
+    assert "minimum ZMP margin" in out.stdout
+
+
+@pytest.mark.parametrize("robot, words", [("bolt", "point feet"), ("atlas", "unknown robot")])
+def test_walk_robot_that_cannot_is_refused_clearly(tmp_path, robot, words):
+    out = run("walk", "--robot", robot, "--out", str(tmp_path / "o"))
+    assert out.returncode == 2 and words in out.stderr and len(out.stderr.strip().splitlines()) == 1

@@ -127,3 +127,35 @@ def test_comparison_table():
     assert rows["thesis"]["pendulum_zmp_margin_m"] > 0
     assert rows["talos_legs"]["pendulum_zmp_margin_m"] < 0 and rows["g1"]["pendulum_zmp_margin_m"] < 0
     assert rows["thesis"]["achievable_stride_m"] > 0.3  # Table 4.2's stride is within reach
+
+
+@pytest.mark.parametrize("name", FLOATING)
+def test_two_step_walk_keeps_the_zmp_in_the_support_polygon(name):
+    from biped_pin.biped_walk import walk_biped
+
+    b = load_biped(name)
+    log = walk_biped(b, 2)
+    margin, t, phase = log.min_margin()
+    assert margin > 0, f"{name}: ZMP leaves the support at t = {t:.2f} s ({phase}) by {-margin * 1e3:.1f} mm"
+    # The feet end where the plan put them: the left 0.1 m and the right 0.2 m ahead.
+    np.testing.assert_allclose(log.soles[-1][:, 0], [0.2, 0.1], atol=1e-6)
+    assert set(log.phase) == {"ds", "ss-right", "ss-left"}
+
+
+@pytest.mark.parametrize("name", FLOATING)
+def test_at_the_thesis_bound_the_zmp_passes_the_heel(name):
+    """The limit they hit: with |u| <= 1 m/s^2, the thesis's bound, the plan's
+    saturated start demands a ZMP behind the stance heel."""
+    from biped_pin.biped_walk import walk_biped
+
+    log = walk_biped(load_biped(name), 1, u_max=1.0)
+    margin, t, phase = log.min_margin()
+    assert margin < 0 and phase == "ss-right" and t == pytest.approx(log.time[log.phase == "ss-right"][0], abs=0.02)
+
+
+def test_polygon_margin():
+    from biped_pin.biped_walk import _hull, _rect, polygon_margin
+
+    square = _hull(_rect(np.zeros(2), 0.0, 0.2, 0.1))
+    assert polygon_margin(np.zeros(2), square) == pytest.approx(0.05)
+    assert polygon_margin(np.array([0.15, 0.0]), square) == pytest.approx(-0.05)
