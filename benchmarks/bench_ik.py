@@ -7,24 +7,15 @@ from __future__ import annotations
 
 import platform
 import statistics
-import time
 
 import numpy as np
 import pinocchio as pin
+from _timing import median_time
 
 from biped_pin import load_robot
 from biped_pin.ik import solve_ik, task_position
 
 TOL = 1e-12
-
-
-def median_time(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
 
 
 def targets(n: int, seed: int = 0) -> np.ndarray:

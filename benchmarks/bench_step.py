@@ -8,11 +8,10 @@ Prints medians of wall time per simulated second and the ratios.
 from __future__ import annotations
 
 import platform
-import statistics
-import time
 
 import numpy as np
 import pinocchio as pin
+from _timing import median_time
 
 from biped_pin import load_robot
 from biped_pin.control import ComputedTorque
@@ -22,15 +21,6 @@ from biped_pin.simulate import simulate_step, thesis_step
 from biped_pin.urdf import urdf_string
 
 KP, KV = 1e4, 200.0
-
-
-def median_time(fn, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
 
 
 def ours(robot, jt, steps):
