@@ -6,7 +6,13 @@ PY="${PYTHON:-python3}"
 if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check --upgrade pip >/dev/null 2>&1 || true
-"$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -e "$ROOT$EXTRAS" 2>&1 \
-  | grep -v -E "^WARNING: Location .* is ignored" || true
+_log="$(mktemp)"
+if ! { "$VENV/bin/python" -m pip install --disable-pip-version-check --upgrade pip \
+       && "$VENV/bin/python" -m pip install --disable-pip-version-check -e "$ROOT$EXTRAS"; } >"$_log" 2>&1; then
+  cat "$_log" >&2
+  rm -f "$_log"
+  echo "installing biped-pin into $VENV failed (the pip output is above)" >&2
+  exit 1
+fi
+rm -f "$_log"
 "$VENV/bin/python" -c "import biped_pin" >/dev/null
