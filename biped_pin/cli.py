@@ -182,6 +182,14 @@ def _walk_other(args: argparse.Namespace) -> int:
         log = walk_biped(b, args.steps, stride=args.stride, duration=args.duration, apex=args.apex)
         log.save(stage.dir / "walk.npz")
         _biped_walk_figure(log, stage.dir / "walk_cog_zmp.png")
+        from viewer.meshes import export_mesh_replay
+
+        prints = np.unique(np.round(log.soles.reshape(-1, 2), 6), axis=0)
+        footprints = np.array([np.block([[np.eye(3), np.array([[x], [y], [0.0]])], [np.zeros((1, 3)), 1.0]])
+                               for x, y in prints])
+        export_mesh_replay(b.robot, log.time, log.q, stage.dir / "replay.html",
+                           markers={"com": log.com, "zmp": np.column_stack([log.zmp, np.zeros(len(log.zmp))])},
+                           footprints=footprints, foot_size=(b.spec.foot_length, b.spec.foot_width))
         written = stage.commit()
     except BaseException:
         stage.abort()
@@ -192,7 +200,7 @@ def _walk_other(args: argparse.Namespace) -> int:
           f"({phase})")
     for p in written:
         print(f"wrote {p}")
-    print("no 3D replay for this robot yet (its meshes are not drawn by the viewer)")
+    print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")
     return 0
 
 

@@ -117,7 +117,7 @@ def test_robots_verb():
 def test_walk_another_robot(tmp_path):
     out = run("walk", "--robot", "talos_legs", "--steps", "2", "--stride", "0.2", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["walk.npz", "walk_cog_zmp.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["replay.html", "walk.npz", "walk_cog_zmp.png"]
     assert "minimum ZMP margin" in out.stdout
 
 

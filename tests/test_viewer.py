@@ -157,3 +157,29 @@ def test_two_live_servers_take_different_ports(robot, log):
         assert meshcat_servers() == before + 2
     time.sleep(0.2)
     assert meshcat_servers() == before
+
+
+@needs_browser
+def test_mesh_replay_of_another_robot_in_a_real_browser(tmp_path):
+    pytest.importorskip("example_robot_data")
+    from biped_pin.biped_walk import walk_biped
+    from biped_pin.robots import load_biped
+    from viewer.meshes import export_mesh_replay
+
+    b = load_biped("talos_legs")
+    wl = walk_biped(b, 1)
+    path = export_mesh_replay(b.robot, wl.time, wl.q, tmp_path / "talos.html", markers={"com": wl.com})
+    driver = start_driver()
+    try:
+        driver.get(path.resolve().as_uri())
+        time.sleep(1.5)
+        info = driver.execute_script("""
+            const root = viewer.scene_tree.find(["meshcat"]);
+            const vis = root.children["robot"].children["visuals"];
+            const c = viewer.animator.actions.length ? viewer.animator.actions[0].getClip() : null;
+            return {parts: Object.keys(vis.children), frames: c ? c.tracks[0].times.length : 0};""")
+    finally:
+        driver.quit()
+    names = {g.name for g in b.robot.visual_model.geometryObjects}
+    assert names <= set(info["parts"])
+    assert info["frames"] == int(wl.time[-1] * 30) + 1
