@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter
 from biped_pin.robots import Biped, Task, com_height, derived_pendulum, solve_numeric_ik
+from biped_pin.walk import STEP_STATES, SWAP_STATES, StepStateMachine
 from planners import THESIS_OBSERVER_POLES, THESIS_POLES, line, observer_gains, plan_cog_x, state_feedback_gains
 from planners.trajectories import swing_height
 
@@ -45,6 +46,9 @@ class BipedWalkLog:
         com: the CoM reference [m] (N, 3). zmp: the motion's ZMP on the floor [m] (N, 2).
         margin: signed distance of the ZMP inside the support polygon [m] (N,).
         soles: world (x, y) of the right and left sole per sample [m] (N, 2, 2).
+        state: the state of Fig. 4.13 per sample (the changes of base 2, 5, 8 and
+            the state 0 at both ends are double supports).
+        transitions: (time, from, to) of the state machine.
     """
 
     time: Array
@@ -54,6 +58,8 @@ class BipedWalkLog:
     zmp: Array
     margin: Array
     soles: Array
+    state: NDArray[np.int64]
+    transitions: Array
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the log as .npz, whole or not at all."""
@@ -111,11 +117,12 @@ def polygon_margin(point: Array, polygon: Array) -> float:
 
 def walk_biped(b: Biped, n_steps: int = 2, stride: float = 0.2, duration: float = 2.0, ds_duration: float = 2.0,
                apex: float = 0.04, dt: float = 0.01, height_drop: float = 0.05, u_max: float = 0.5) -> BipedWalkLog:
-    """Walk a floating-base biped ``n_steps`` single supports (see the module docstring).
+    """Walk a floating-base biped with the state machine of Fig. 4.13 (see the module docstring).
 
     Args:
         b: The biped (:func:`biped_pin.robots.load_biped`).
-        n_steps: Single supports, >= 1 (the first swings the left foot).
+        n_steps: Changes of base, >= 1, as in :func:`biped_pin.walk.walk`: n_steps + 1
+            single supports, the first on the right foot.
         stride: Footprint spacing along x is stride / 2 [m]; the swing foot travels a stride.
         duration: Single-support duration [s].
         ds_duration: Double-support duration [s].
@@ -141,48 +148,61 @@ def walk_biped(b: Biped, n_steps: int = 2, stride: float = 0.2, duration: float 
     s = stride / 2  # footprint spacing [m]
     a = s / 2  # the CoG sweeps +-a about the stance sole in single support [m]
 
-    samples: list[tuple[float, str, Array, dict[str, pin.SE3]]] = []  # (t, phase, com, sole targets)
+    samples: list[tuple[float, str, Array, dict[str, pin.SE3], int]] = []  # (t, phase, com, soles, state)
     t0 = 0.0
     com = pin.centerOfMass(m, d, b.q0).copy()
     com[2] = h
 
-    def ds(to_com: Array, T: float) -> None:
+    def ds(to_com: Array, T: float, state: int) -> None:
         nonlocal t0, com
         tt = np.arange(0, T, dt)
         for tk in tt:
             w = line(np.array([tk]), T, 0.0, 1.0)[0][0]
-            samples.append((t0 + tk, "ds", com + w * (to_com - com), {f: sole[f].copy() for f in sole}))
+            samples.append((t0 + tk, "ds", com + w * (to_com - com), {f: sole[f].copy() for f in sole}, state))
         t0 += T
         com = to_com.copy()
 
-    stance, swing = "right", "left"
-    # The first double support: the CoM from standing to behind the right sole, over it.
-    ds(np.array([sole[stance].translation[0] - a, sole[stance].translation[1], h]), ds_duration)
-    for i in range(n_steps):
-        st = sole[stance].translation
-        plan = plan_cog_x(pend, k, ell, x0=pend.equilibrium(-a), xf=[a, 0, 0, 0], duration=duration, dt=dt,
-                          u_max=u_max)
-        start = sole[swing].copy()
-        end = pin.SE3(start.rotation, np.array([st[0] + s, start.translation[1], start.translation[2]]))
-        tt = plan.time[:-1]
-        fx = line(tt, duration, start.translation[0], end.translation[0])[0]
-        fz = swing_height(tt, duration, start.translation[2], end.translation[2], apex)[0]
-        for j, tk in enumerate(tt):
-            target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]]))
-            samples.append((t0 + tk, f"ss-{stance}", np.array([st[0] + plan.x_cg[j], st[1], h]),
-                            {stance: sole[stance].copy(), swing: target}))
-        t0 += duration
-        sole[swing] = end
-        com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
-        stance, swing = swing, stance
-        nxt = sole[stance].translation
-        ds(np.array([nxt[0] - a, nxt[1], h]) if i < n_steps - 1 else
-           np.array([0.5 * (sole["right"].translation[0] + sole["left"].translation[0]),
-                     0.5 * (sole["right"].translation[1] + sole["left"].translation[1]), h]), ds_duration)
+    # The sequence of Fig. 4.13: single supports in the step states, the changes
+    # of base (2, 5, 8) as double supports that carry the CoM across, and state 0
+    # at both ends as the double supports that shift the weight on and off.
+    machine = StepStateMachine(n_steps)
+    seq = machine.sequence()
+    stance = "right"
+    for n_state, state in enumerate(seq):
+        if n_state > 0:
+            machine.advance(t0)
+        if state == 0 and n_state == 0:
+            ds(np.array([sole["right"].translation[0] - a, sole["right"].translation[1], h]), ds_duration, state)
+        elif state == 0:
+            mid = 0.5 * (sole["right"].translation + sole["left"].translation)
+            ds(np.array([mid[0], mid[1], h]), ds_duration, state)
+        elif state in SWAP_STATES:
+            stance = "left" if stance == "right" else "right"
+            nxt = sole[stance].translation
+            ds(np.array([nxt[0] - a, nxt[1], h]), ds_duration, state)
+        else:
+            kind, leg = STEP_STATES[state]
+            assert leg == stance
+            swing = "left" if stance == "right" else "right"
+            st = sole[stance].translation
+            plan = plan_cog_x(pend, k, ell, x0=pend.equilibrium(-a), xf=[a, 0, 0, 0], duration=duration, dt=dt,
+                              u_max=u_max)
+            start = sole[swing].copy()
+            end = pin.SE3(start.rotation, np.array([st[0] + s, start.translation[1], start.translation[2]]))
+            tt = plan.time[:-1]
+            fx = line(tt, duration, start.translation[0], end.translation[0])[0]
+            fz = swing_height(tt, duration, start.translation[2], end.translation[2], apex)[0]
+            for j, tk in enumerate(tt):
+                target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]]))
+                samples.append((t0 + tk, f"ss-{stance}", np.array([st[0] + plan.x_cg[j], st[1], h]),
+                                {stance: sole[stance].copy(), swing: target}, state))
+            t0 += duration
+            sole[swing] = end
+            com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
 
     q = b.q0.copy()
     Q = np.empty((len(samples), m.nq))
-    for n_, (_, ph, c, targets) in enumerate(samples):
+    for n_, (_, ph, c, targets, _state) in enumerate(samples):
         # Feet on the ground are all but constraints; the swing foot is a task.
         tasks = [Task("frame", T, frame[f], name=f"{f} sole", weight=1e3 if ph in ("ds", f"ss-{f}") else 1.0)
                  for f, T in targets.items()]
@@ -194,6 +214,7 @@ def walk_biped(b: Biped, n_steps: int = 2, stride: float = 0.2, duration: float 
     time = np.array([x[0] for x in samples])
     phase = np.array([x[1] for x in samples])
     coms = np.array([x[2] for x in samples])
+    states = np.array([x[4] for x in samples])
     # Velocities and accelerations of the solved motion, central differences.
     N = len(samples)
     V = np.zeros((N, m.nv))
@@ -219,4 +240,5 @@ def walk_biped(b: Biped, n_steps: int = 2, stride: float = 0.2, duration: float 
             if phase[i] == "ds" or phase[i] == f"ss-{side}":
                 rects.append(_rect(P.translation[:2], yaw, b.spec.foot_length, b.spec.foot_width))
         margin[i] = polygon_margin(zmp[i], _hull(np.vstack(rects)))
-    return BipedWalkLog(time, Q, phase, coms, zmp, margin, soles_xy)
+    return BipedWalkLog(time, Q, phase, coms, zmp, margin, soles_xy, states,
+                        np.array(machine.transitions, dtype=float).reshape(-1, 3))

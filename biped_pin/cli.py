@@ -180,6 +180,9 @@ def _walk_other(args: argparse.Namespace) -> int:
     stage = _Staging(Path(args.out))
     try:
         log = walk_biped(b, args.steps, stride=args.stride, duration=args.duration, apex=args.apex)
+        from biped_pin.biped_sim import simulate_biped
+
+        sim = simulate_biped(b, log)
         log.save(stage.dir / "walk.npz")
         _biped_walk_figure(log, stage.dir / "walk_cog_zmp.png")
         from viewer.meshes import export_mesh_replay
@@ -195,9 +198,11 @@ def _walk_other(args: argparse.Namespace) -> int:
         stage.abort()
         raise
     margin, t, phase = log.min_margin()
-    print(f"{args.robot}: {args.steps} single supports with double supports between them (IK of the plan, "
-          f"ZMP from the floating-base inverse dynamics); minimum ZMP margin {margin * 1e3:.1f} mm at t = {t:.2f} s "
-          f"({phase})")
+    print(f"{args.robot}: {args.steps} changes of base, double supports between the single supports; planned "
+          f"motion: minimum ZMP margin {margin * 1e3:.1f} mm at t = {t:.2f} s ({phase})")
+    k = int(np.argmin(sim.margin))
+    print(f"closed loop (constrained dynamics, computed torque): tracking error <= {sim.error.max():.1e}, "
+          f"minimum ZMP margin {sim.margin[k] * 1e3:.1f} mm at t = {sim.time[k]:.2f} s")
     for p in written:
         print(f"wrote {p}")
     print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")

@@ -137,9 +137,14 @@ def test_two_step_walk_keeps_the_zmp_in_the_support_polygon(name):
     log = walk_biped(b, 2)
     margin, t, phase = log.min_margin()
     assert margin > 0, f"{name}: ZMP leaves the support at t = {t:.2f} s ({phase}) by {-margin * 1e3:.1f} mm"
-    # The feet end where the plan put them: the left 0.1 m and the right 0.2 m ahead.
-    np.testing.assert_allclose(log.soles[-1][:, 0], [0.2, 0.1], atol=1e-6)
+    # Two changes of base, three single supports: the feet end where the plan put
+    # them, the right 0.2 m and the left 0.3 m ahead; the states follow Fig. 4.13.
+    np.testing.assert_allclose(log.soles[-1][:, 0], [0.2, 0.3], atol=1e-6)
     assert set(log.phase) == {"ds", "ss-right", "ss-left"}
+    from biped_pin.walk import StepStateMachine
+
+    assert [0] + [int(x) for x in log.transitions[:, 2]] == StepStateMachine(2).sequence()
+    assert set(log.state[log.phase == "ds"]) == {0, 2, 5}
 
 
 @pytest.mark.parametrize("name", FLOATING)
@@ -150,7 +155,9 @@ def test_at_the_thesis_bound_the_zmp_passes_the_heel(name):
 
     log = walk_biped(load_biped(name), 1, u_max=1.0)
     margin, t, phase = log.min_margin()
-    assert margin < 0 and phase == "ss-right" and t == pytest.approx(log.time[log.phase == "ss-right"][0], abs=0.02)
+    assert margin < 0 and phase.startswith("ss-")
+    starts = log.time[1:][(log.phase[1:] != log.phase[:-1]) & (log.phase[1:] == phase)]
+    assert np.min(np.abs(starts - t)) < 0.02  # at the start of a single support
 
 
 def test_polygon_margin():
@@ -159,3 +166,21 @@ def test_polygon_margin():
     square = _hull(_rect(np.zeros(2), 0.0, 0.2, 0.1))
     assert polygon_margin(np.zeros(2), square) == pytest.approx(0.05)
     assert polygon_margin(np.array([0.15, 0.0]), square) == pytest.approx(-0.05)
+
+
+@pytest.mark.parametrize("name", FLOATING)
+def test_closed_loop_simulation_tracks_the_walk_and_agrees_on_the_zmp(name):
+    """Constrained floating-base dynamics with contact-consistent computed torque:
+    tracking to 0.2 mrad, the contact force equals the weight, and the simulated
+    ZMP margin matches the plan's inverse-dynamics one."""
+    from biped_pin.biped_sim import simulate_biped
+    from biped_pin.biped_walk import walk_biped
+
+    b = load_biped(name)
+    plan = walk_biped(b, 1)
+    sim = simulate_biped(b, plan)
+    assert sim.error.max() < 2e-4
+    g = -b.robot.model.gravity.linear[2]
+    np.testing.assert_allclose(sim.force[:, 2], b.mass * g, rtol=2e-3)  # quasi-static vertical motion
+    assert sim.margin.min() == pytest.approx(plan.margin.min(), abs=2e-3)
+    assert sim.margin.min() > 0
