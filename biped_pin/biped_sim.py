@@ -55,7 +55,8 @@ class BipedSimLog:
 
 
 def simulate_biped(b: Biped, plan: BipedWalkLog, kp: float = 400.0, kv: float = 40.0, dt: float = 1e-3,
-                   rotors: bool = True, baumgarte: tuple[float, float] = (100.0, 20.0)) -> BipedSimLog:
+                   rotors: bool = True, baumgarte: tuple[float, float] = (100.0, 20.0),
+                   armature: Array | None = None) -> BipedSimLog:
     """Track a planned walk (:func:`biped_pin.biped_walk.walk_biped`) in closed loop.
 
     Args:
@@ -65,12 +66,19 @@ def simulate_biped(b: Biped, plan: BipedWalkLog, kp: float = 400.0, kv: float = 
         kv: Derivative gain [1/s].
         dt: Simulation and control period [s]; must divide the plan's sample period.
         rotors: Keep the SRDF's reflected rotor inertias (``model.armature``).
+        armature: Or give the reflected rotor inertias r^2 Jm of the actuated
+            joints yourself [kg m^2] (nv - 6 values); overrides ``rotors``.
         baumgarte: (Kp, Kd) of the contact drift correction [1/s^2, 1/s].
     """
     if not b.spec.floating:
         raise InvalidParameter(f"{b.spec.name}: simulate_biped is for floating-base bipeds")
     m = b.robot.model.copy()
-    if not rotors:
+    if armature is not None:
+        arm = np.asarray(armature, dtype=float)
+        if arm.shape != (m.nv - 6,) or not np.all(np.isfinite(arm)) or np.any(arm < 0):
+            raise InvalidParameter(f"armature has shape {arm.shape}, expected {m.nv - 6} finite values >= 0 [kg m^2]")
+        m.armature = np.concatenate([np.zeros(6), arm])
+    elif not rotors:
         m.armature = np.zeros(m.nv)
     d = m.createData()
     step = float(plan.time[1] - plan.time[0])

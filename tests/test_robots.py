@@ -184,3 +184,19 @@ def test_closed_loop_simulation_tracks_the_walk_and_agrees_on_the_zmp(name):
     np.testing.assert_allclose(sim.force[:, 2], b.mass * g, rtol=2e-3)  # quasi-static vertical motion
     assert sim.margin.min() == pytest.approx(plan.margin.min(), abs=2e-3)
     assert sim.margin.min() > 0
+
+
+def test_rotor_inertia_option_changes_the_torques():
+    from biped_pin.biped_sim import simulate_biped
+    from biped_pin.biped_walk import walk_biped
+
+    b = load_biped("talos_legs")
+    assert np.allclose(b.robot.model.armature[6:], 0.1)  # Talos's SRDF: 1e-5 kg m^2 x 100^2
+    plan = walk_biped(b, 1, ds_duration=1.0)
+    with_rotors = simulate_biped(b, plan)
+    bare = simulate_biped(b, plan, rotors=False)
+    assert np.abs(with_rotors.tau - bare.tau).max() > 1e-3
+    from biped_pin import InvalidParameter
+
+    with pytest.raises(InvalidParameter, match="armature"):
+        simulate_biped(b, plan, armature=np.ones(3))
