@@ -64,7 +64,8 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
 
 
 def test_interrupted_walk_leaves_no_partial_output(tmp_path):
-    proc = subprocess.Popen([*CLI, "walk", "--steps", "6", "--out", str(tmp_path)], stdout=subprocess.PIPE,
+    # 20 steps take about 10 s here, far longer than the 3 s before the interrupt.
+    proc = subprocess.Popen([*CLI, "walk", "--steps", "20", "--out", str(tmp_path)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
     proc.send_signal(signal.SIGINT)
