@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from biped_pin.biped_walk import BipedWalkLog, _hull, _rect, polygon_margin
+from biped_pin.biped_walk import BipedWalkLog, _hull, _rect, motion_rates, polygon_margin
 from biped_pin.errors import InvalidParameter
 from biped_pin.robots import Biped
 
@@ -96,11 +96,7 @@ def simulate_biped(b: Biped, plan: BipedWalkLog, kp: float = 400.0, kv: float = 
     # an interpolated q would put all the acceleration at the knots (ten times
     # too large, for a tenth of the time).
     n_plan = plan.time.size
-    V = np.zeros((n_plan, m.nv))
-    A = np.zeros((n_plan, m.nv))
-    for i in range(1, n_plan - 1):
-        V[i] = pin.difference(m, plan.q[i - 1], plan.q[i + 1]) / (2 * step)
-        A[i] = (pin.difference(m, plan.q[i], plan.q[i + 1]) - pin.difference(m, plan.q[i - 1], plan.q[i])) / step**2
+    V, A = motion_rates(m, plan.q, step)
 
     def ref(t: float) -> tuple[Array, Array, Array]:
         i = min(int((t - plan.time[0]) / step + 1e-9), n_plan - 2)

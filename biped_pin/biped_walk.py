@@ -74,6 +74,20 @@ class BipedWalkLog:
         return float(self.margin[i]), float(self.time[i]), str(self.phase[i])
 
 
+def motion_rates(model: pin.Model, Q: Array, dt: float) -> tuple[Array, Array]:
+    """Velocities and accelerations of sampled configurations Q (N, nq) at period dt [s],
+    by central differences on the configuration space; zero at both ends.
+    """
+    N = len(Q)
+    V = np.zeros((N, model.nv))
+    A = np.zeros((N, model.nv))
+    for i in range(1, N - 1):
+        back, ahead = pin.difference(model, Q[i - 1], Q[i]), pin.difference(model, Q[i], Q[i + 1])
+        V[i] = (back + ahead) / (2 * dt)
+        A[i] = (ahead - back) / dt**2
+    return V, A
+
+
 def _rect(center: Array, yaw: float, length: float, width: float) -> Array:
     c, s = np.cos(yaw), np.sin(yaw)
     corners = np.array([[length / 2, width / 2], [-length / 2, width / 2], [-length / 2, -width / 2],
@@ -215,13 +229,8 @@ def walk_biped(b: Biped, n_steps: int = 2, stride: float = 0.2, duration: float 
     phase = np.array([x[1] for x in samples])
     coms = np.array([x[2] for x in samples])
     states = np.array([x[4] for x in samples])
-    # Velocities and accelerations of the solved motion, central differences.
     N = len(samples)
-    V = np.zeros((N, m.nv))
-    A = np.zeros((N, m.nv))
-    for i in range(1, N - 1):
-        V[i] = pin.difference(m, Q[i - 1], Q[i + 1]) / (2 * dt)
-        A[i] = (pin.difference(m, Q[i], Q[i + 1]) - pin.difference(m, Q[i - 1], Q[i])) / dt**2
+    V, A = motion_rates(m, Q, dt)  # of the solved motion
     zmp = np.zeros((N, 2))
     margin = np.zeros(N)
     soles_xy = np.zeros((N, 2, 2))

@@ -80,6 +80,17 @@ def _thesis() -> pin.RobotWrapper:
     return load_robot()
 
 
+def _foot_spheres(robot: pin.RobotWrapper, parent_frame: int) -> tuple[Array, float]:
+    """Centres (K, 3) in the parent frame and the largest radius [m] of the collision
+    spheres attached to a foot frame.
+    """
+    spheres = [o for o in robot.collision_model.geometryObjects
+               if o.parentFrame == parent_frame and type(o.geometry).__name__ == "Sphere"]
+    if not spheres:
+        raise ModelLoadError(f"no contact spheres under frame {robot.model.frames[parent_frame].name!r} to place a sole")
+    return np.array([o.placement.translation for o in spheres]), max(float(o.geometry.radius) for o in spheres)
+
+
 def _g1_with_soles() -> pin.RobotWrapper:
     """G1 with sole frames added under its ankle-roll links, at the plane of the
     lowest of the four contact spheres its collision model puts there.
@@ -88,12 +99,7 @@ def _g1_with_soles() -> pin.RobotWrapper:
     m = robot.model
     for side in ("left", "right"):
         parent = m.getFrameId(f"{side}_ankle_roll_link")
-        spheres = [o for o in robot.collision_model.geometryObjects
-                   if o.parentFrame == parent and type(o.geometry).__name__ == "Sphere"]
-        if not spheres:
-            raise ModelLoadError(f"g1: no contact spheres under {side}_ankle_roll_link to place a sole")
-        pts = np.array([o.placement.translation for o in spheres])
-        radius = max(float(o.geometry.radius) for o in spheres)
+        pts, radius = _foot_spheres(robot, parent)
         centre = np.array([pts[:, 0].mean(), pts[:, 1].mean(), pts[:, 2].min() - radius])
         f = m.frames[parent]
         placement = f.placement * pin.SE3(np.eye(3), centre)
@@ -137,11 +143,7 @@ class Biped:
 def _sole_size_from_spheres(robot: pin.RobotWrapper, frame: str) -> tuple[float, float]:
     m = robot.model
     fid = m.getFrameId(frame)
-    parent = m.frames[fid].parentFrame
-    spheres = [o for o in robot.collision_model.geometryObjects
-               if o.parentFrame == parent and type(o.geometry).__name__ == "Sphere"]
-    pts = np.array([o.placement.translation for o in spheres])
-    r = max(float(o.geometry.radius) for o in spheres)
+    pts, r = _foot_spheres(robot, m.frames[fid].parentFrame)
     return float(np.ptp(pts[:, 0]) + 2 * r), float(np.ptp(pts[:, 1]) + 2 * r)
 
 

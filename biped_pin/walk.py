@@ -252,7 +252,7 @@ class _Phase:
     leg: str
 
 
-def _phase_gait(robot: BipedRobot, g: WalkGait, kind: str, z_cg: float, x0: Array) -> tuple[Gait, float]:
+def _phase_gait(robot: BipedRobot, g: WalkGait, kind: str, z_cg: float) -> tuple[Gait, float]:
     """The single-support Gait (planners) and the CoG target of one phase."""
     p = robot.params
     assert p is not None
@@ -333,7 +333,7 @@ def walk(
         # Move the machine to this phase's state, logging transitions at the current time.
         while machine.state != ph.state:
             machine.advance(t_offset)
-        gph, x_target = _phase_gait(robot, g, ph.kind, z_cg, q)
+        gph, x_target = _phase_gait(robot, g, ph.kind, z_cg)
         if x_state is None:
             x_cg0 = float(task_position(q)[0])
             x0 = pend.equilibrium(x_cg0)
