@@ -72,6 +72,7 @@ class _Staging:
 
     def __init__(self, out: Path):
         self.out = out
+        self.written: list[Path] = []
         out.mkdir(parents=True, exist_ok=True)
         self.dir = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
 
@@ -86,6 +87,15 @@ class _Staging:
 
     def abort(self) -> None:
         shutil.rmtree(self.dir, ignore_errors=True)
+
+    def __enter__(self) -> Path:
+        return self.dir
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            self.written = self.commit()
+        else:
+            self.abort()
 
 
 def _progress(total: int, desc: str):
@@ -146,23 +156,24 @@ def _walk(args: argparse.Namespace) -> int:
 
     phases = len([s for s in StepStateMachine(n).sequence() if s in (1, 3, 4, 6, 7)])
     stage = _Staging(Path(args.out))
-    try:
+    with stage as folder:
         log = walk(robot, n, gait, controller=args.controller, dt=args.dt, progress=_progress(phases, "walking"))
-        log.save(stage.dir / "walk.npz")
-        log.save_csv(stage.dir / "walk.csv")
-        walk_figures(log, stage.dir, robot.params)
-        export_replay(robot, log, stage.dir / "replay.html")
-        written = stage.commit()
-    except BaseException:
-        stage.abort()
-        raise
+        log.save(folder / "walk.npz")
+        log.save_csv(folder / "walk.csv")
+        walk_figures(log, folder, robot.params)
+        export_replay(robot, log, folder / "replay.html")
     report_i = int(np.argmin(log.zmp_margin))
     print(f"walked {n} steps ({n * gait.advance:.2f} m) in {log.time[-1]:.1f} s with {log.controller}; "
           f"minimum sagittal ZMP margin {log.zmp_margin[report_i] * 1e3:.1f} mm at t = {log.time[report_i]:.2f} s")
+    _report(stage.written, Path(args.out) / "replay.html")
+    return 0
+
+
+def _report(written: list[Path], replay: Path | None = None) -> None:
     for p in written:
         print(f"wrote {p}")
-    print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")
-    return 0
+    if replay is not None:
+        print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
 def _walk_other(args: argparse.Namespace) -> int:
@@ -177,35 +188,29 @@ def _walk_other(args: argparse.Namespace) -> int:
     if args.distance is not None:
         _usage("argument --distance: only the thesis robot walks to a distance; give --steps")
     b = load_biped(args.robot)
-    stage = _Staging(Path(args.out))
-    try:
-        log = walk_biped(b, args.steps, stride=args.stride, duration=args.duration, apex=args.apex)
-        from biped_pin.biped_sim import simulate_biped
+    from biped_pin.biped_sim import simulate_biped
+    from viewer.meshes import export_mesh_replay
 
+    stage = _Staging(Path(args.out))
+    with stage as folder:
+        log = walk_biped(b, args.steps, stride=args.stride, duration=args.duration, apex=args.apex)
         sim = simulate_biped(b, log)
-        log.save(stage.dir / "walk.npz")
-        _biped_walk_figure(log, stage.dir / "walk_cog_zmp.png")
-        from viewer.meshes import export_mesh_replay
+        log.save(folder / "walk.npz")
+        _biped_walk_figure(log, folder / "walk_cog_zmp.png")
 
         prints = np.unique(np.round(log.soles.reshape(-1, 2), 6), axis=0)
         footprints = np.array([np.block([[np.eye(3), np.array([[x], [y], [0.0]])], [np.zeros((1, 3)), 1.0]])
                                for x, y in prints])
-        export_mesh_replay(b.robot, log.time, log.q, stage.dir / "replay.html",
+        export_mesh_replay(b.robot, log.time, log.q, folder / "replay.html",
                            markers={"com": log.com, "zmp": np.column_stack([log.zmp, np.zeros(len(log.zmp))])},
                            footprints=footprints, foot_size=(b.spec.foot_length, b.spec.foot_width))
-        written = stage.commit()
-    except BaseException:
-        stage.abort()
-        raise
     margin, t, phase = log.min_margin()
     print(f"{args.robot}: {args.steps} changes of base, double supports between the single supports; planned "
           f"motion: minimum ZMP margin {margin * 1e3:.1f} mm at t = {t:.2f} s ({phase})")
     k = int(np.argmin(sim.margin))
     print(f"closed loop (constrained dynamics, computed torque): tracking error <= {sim.error.max():.1e}, "
           f"minimum ZMP margin {sim.margin[k] * 1e3:.1f} mm at t = {sim.time[k]:.2f} s")
-    for p in written:
-        print(f"wrote {p}")
-    print(f"open the replay in a browser: file://{(Path(args.out) / 'replay.html').resolve()}")
+    _report(stage.written, Path(args.out) / "replay.html")
     return 0
 
 
@@ -298,21 +303,16 @@ def _figures(args: argparse.Namespace) -> int:
     pend = SpringFootPendulum()
     plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
     stage = _Staging(Path(args.out))
-    try:
-        chapter_3_figures(plan, refs, stage.dir)
+    with stage as folder:
+        chapter_3_figures(plan, refs, folder)
         laws = thesis_controllers(robot)
         bar = _progress(len(laws), "simulating")
         logs = {}
         for i, (name, law) in enumerate(laws.items()):
             logs[name] = simulate_step(robot, jt, law)
             bar(i + 1, len(laws))
-        chapter_4_figures(logs, stage.dir, robot.params)
-        written = stage.commit()
-    except BaseException:
-        stage.abort()
-        raise
-    for path in written:
-        print(f"wrote {path}")
+        chapter_4_figures(logs, folder, robot.params)
+    _report(stage.written)
     return 0
 
 
