@@ -222,6 +222,9 @@ def test_printed_3_39_is_not_the_derivative_of_3_38():
 def test_line_3_36_and_3_40():
     y, yd, ydd = line(np.array([0.0, 1.0, 2.0]), 2.0, 0.0835, 0.0)
     np.testing.assert_allclose(y, [0.0835, 0.0835 / 2, 0.0], atol=1e-15)
+    # By hand from (3.38)-(3.39) at t = t_f / 2: wd = 15 / (8 t_f) = 0.9375 1/s, wdd = 0.
+    np.testing.assert_allclose(yd, [0.0, -0.0835 * 0.9375, 0.0], atol=1e-15)
+    np.testing.assert_allclose(ydd, 0.0, atol=1e-14)
 
 
 @pytest.mark.parametrize("zi, zf, h", [(0.0, 0.0, 0.04), (0.0, 0.02, 0.04), (0.01, 0.0, 0.05), (0.0, 0.04, 0.04)])

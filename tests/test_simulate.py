@@ -162,8 +162,7 @@ def test_lateral_zmp_leaves_any_narrow_sole(logs):
         assert not log.lateral_contact().inside
 
 
-def test_sagittal_zmp_agrees_with_the_pendulum_sign(logs, step):
-    refs, _ = step
+def test_sagittal_zmp_agrees_with_the_pendulum_sign(logs):
     # Early in the step the CoG is behind the ankle and the ZMP too; late, both ahead.
     for log in logs.values():
         assert log.zmp[:200, 0].mean() < 0 < log.zmp[-200:, 0].mean()
