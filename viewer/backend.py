@@ -147,11 +147,8 @@ def draw(backend, frames: Frames, fps: float) -> None:
         T = np.eye(4)
         T[:3, 3] = pos[0]
         backend.set_transform(f"markers/{name}", T)
-    from biped_pin.params import THESIS_PARAMS
-
     for i, P in enumerate(frames.footprints):
-        backend.set_object(f"footprints/step_{i}", "box", (THESIS_PARAMS.foot_length, THESIS_PARAMS.foot_width, 0.002),
-                           FOOTPRINT_RGBA)
+        backend.set_object(f"footprints/step_{i}", "box", (*frames.foot_size, 0.002), FOOTPRINT_RGBA)
         backend.set_transform(f"footprints/step_{i}", P)
     mid = 0.5 * (frames.markers["torso_point"][0] + frames.markers["torso_point"][-1])
     backend.set_camera(target=(float(mid[0]), float(mid[1]), 0.4), position=(float(mid[0]) + 0.4, float(mid[1]) - 1.7, 0.8))

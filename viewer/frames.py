@@ -51,6 +51,7 @@ class Frames:
         poses: part name -> (F, 4, 4) world transforms (meshcat's cylinder axis is y).
         markers: marker name -> (F, 3) world positions: torso point, CoM, ZMP.
         footprints: (S, 4, 4) world poses of every stance sole.
+        foot_size: The sole's (length, width) [m], for drawing the footprints.
     """
 
     time: Array
@@ -58,6 +59,7 @@ class Frames:
     poses: dict[str, Array]
     markers: dict[str, Array]
     footprints: Array
+    foot_size: tuple[float, float]
 
 
 def walk_frames(robot: pin.RobotWrapper, log: WalkLog, fps: float = 30.0) -> Frames:
@@ -96,5 +98,8 @@ def walk_frames(robot: pin.RobotWrapper, log: WalkLog, fps: float = 30.0) -> Fra
         "com": log.com_world[idx],
         "zmp": log.zmp_world[idx],
     }
+    from biped_pin.params import THESIS_PARAMS
+
+    p = getattr(robot, "params", None) or THESIS_PARAMS
     return Frames(time=times - t[0], parts=list(parts.values()), poses={k: np.array(v) for k, v in poses.items()},
-                  markers=markers, footprints=foot)
+                  markers=markers, footprints=foot, foot_size=(p.foot_length, p.foot_width))
