@@ -13,7 +13,7 @@ import pinocchio as pin
 from _timing import median_time
 
 from biped_pin import load_robot
-from biped_pin.ik import solve_ik, task_position
+from biped_pin.kinematics.closed_form import solve_ik, task_position
 
 TOL = 1e-12
 

@@ -15,10 +15,10 @@ from _timing import median_time
 
 from biped_pin import load_robot
 from biped_pin.control import ComputedTorque
-from biped_pin.ik import joint_rates, solve_ik
-from biped_pin.motor import MotorBank
-from biped_pin.simulate import simulate_step, thesis_step
-from biped_pin.urdf import urdf_string
+from biped_pin.kinematics.closed_form import joint_rates, solve_ik
+from biped_pin.robot.urdf import urdf_string
+from biped_pin.sim.motor import MotorBank
+from biped_pin.sim.welded import simulate_step, thesis_step
 
 KP, KV = 1e4, 200.0
 

@@ -9,7 +9,7 @@ import concurrent.futures as cf
 import os
 import time
 
-from biped_pin.study import sweep
+from biped_pin.study.sweep import sweep
 
 SPACE = {"stride": [0.15, 0.2, 0.25, 0.3], "apex_height": [0.02, 0.03, 0.04, 0.05],
          "lateral_shift": [0.03, 0.04], "controller": ["ct", "pdg"]}

@@ -7,8 +7,6 @@ from the builtin exception a Python user would expect, so that both
 
 from __future__ import annotations
 
-from planners.errors import BipedError, InvalidDesign, UnreachableStep
-
 __all__ = [
     "BipedError",
     "InvalidDesign",
@@ -19,6 +17,18 @@ __all__ = [
     "UnreachableStep",
     "UnreachableTarget",
 ]
+
+
+class BipedError(Exception):
+    """Root of every error raised on purpose by biped-pin."""
+
+
+class InvalidDesign(BipedError, ValueError):
+    """A controller or observer design, or a planner argument, is invalid."""
+
+
+class UnreachableStep(BipedError, ValueError):
+    """A gait asks for a step the legs cannot reach."""
 
 
 class InvalidParameter(BipedError, ValueError):

@@ -28,9 +28,9 @@ def test_walk_writes_every_output(tmp_path):
     assert out.returncode == 0, out.stderr
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
-                     "walk_reaction_torque.png"]
+                     "walk_margins.png", "walk_reaction_torque.png"]
     assert "walked 1 steps (0.15 m)" in out.stdout and "replay.html" in out.stdout
-    from biped_pin.walk import WalkLog
+    from biped_pin import WalkLog
 
     log = WalkLog.load(tmp_path / "walk.npz")
     assert log.controller == "PD + gravity" and log.time[-1] == pytest.approx(4.0)
@@ -63,14 +63,16 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
     assert list((tmp_path / "o").iterdir()) == []
 
 
-def test_interrupted_walk_leaves_no_partial_output(tmp_path):
-    # 20 steps take about 10 s here, far longer than the 3 s before the interrupt.
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_interrupted_walk_leaves_no_partial_output(tmp_path, sig, code):
+    # 20 steps take about 10 s here, far longer than the 3 s before the signal.
     proc = subprocess.Popen([*CLI, "walk", "--steps", "20", "--out", str(tmp_path)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     time.sleep(3.0)
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
-    assert proc.returncode == 130, err
+    assert proc.returncode == code, err
+    assert len(err.strip().splitlines()) == 1 and "no partial output" in err
     assert list(tmp_path.iterdir()) == []
 
 
@@ -115,11 +117,19 @@ def test_robots_verb():
     assert "talos_legs" in out.stdout and "point feet" in out.stdout
 
 
-def test_walk_another_robot(tmp_path):
-    out = run("walk", "--robot", "talos_legs", "--steps", "2", "--stride", "0.2", "--out", str(tmp_path))
+def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path):
+    out = run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["replay.html", "walk.npz", "walk_cog_zmp.png"]
-    assert "minimum ZMP margin" in out.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png",
+                                                          "walk_joints.png", "walk_margins.png"]
+    assert "talos_legs walked 1 steps" in out.stdout and "in the support polygon" in out.stdout
+    from biped_pin import WalkLog
+
+    log = WalkLog.load(tmp_path / "walk.npz")
+    assert log.robot == "talos_legs" and log.plant == "constrained" and log.q.shape[1] == 19
+    served = run("view", str(tmp_path / "walk.npz"), "--seconds", "1")
+    assert served.returncode == 0, served.stderr
+    assert "http://127.0.0.1:" in served.stdout
 
 
 @pytest.mark.parametrize("robot, words", [("bolt", "point feet"), ("atlas", "unknown robot")])

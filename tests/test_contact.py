@@ -4,8 +4,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from biped_pin.contact import ground_reaction, lateral_margin, sole_margin
-from biped_pin.kinematics import com_position
+from biped_pin.kinematics.forward import com_position
+from biped_pin.sim.reaction import ground_reaction, lateral_margin, sole_margin
 
 
 def test_static_reaction_is_the_weight_at_the_centre_of_mass(robot, configs):

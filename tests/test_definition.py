@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from biped_pin.dynamics import gravity, mass_matrix
+from biped_pin.robot.dynamics import gravity, mass_matrix
 from tests import derivation as dv
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from biped_pin import InvalidInput
-from biped_pin.dynamics import (
+from biped_pin.robot.dynamics import (
     coriolis_matrix,
     forward_dynamics,
     friction_matrix,

@@ -6,8 +6,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from biped_pin import SingularConfiguration, UnreachableTarget
-from biped_pin.ik import WALKING, Branches, joint_rates, solve_ik, task_jacobian, task_position
-from biped_pin.kinematics import cog_position, swing_foot_pose
+from biped_pin.kinematics.closed_form import WALKING, Branches, joint_rates, solve_ik, task_jacobian, task_position
+from biped_pin.kinematics.forward import cog_position, swing_foot_pose
 
 ALL_BRANCHES = [Branches(t, s, w) for t in (1, -1) for s in (1, -1) for w in (1, -1)]
 
@@ -121,7 +121,7 @@ def test_task_jacobian_and_second_derivatives_by_finite_differences(robot):
 
 
 def test_task_jacobian_matches_pinocchio(robot):
-    from biped_pin.kinematics import cog_jacobian, swing_foot_jacobian
+    from biped_pin.kinematics.forward import cog_jacobian, swing_foot_jacobian
 
     q = robot.q0
     J, _ = task_jacobian(q)
@@ -175,3 +175,17 @@ def test_bad_shapes_are_typed_errors():
         solve_ik(np.zeros((3, 3)), np.zeros((2, 2)))
     with pytest.raises(InvalidInput, match="non-finite"):
         solve_ik((np.nan, 0.0, 0.7), (0.0, 0.0))
+
+
+def test_scalar_and_batch_closed_forms_agree_on_1e4_targets():
+    """The scalar path (plain floats, one target) and the vectorised one are two
+    codings of (2.8)-(2.36): they must give the same joints on every target."""
+    rng = np.random.default_rng(4)
+    q = np.column_stack([rng.uniform(-0.3, 0.3, 10_000), rng.uniform(-1.2, -0.2, 10_000), rng.uniform(-0.3, 0.8, 10_000),
+                         rng.uniform(-0.3, 0.3, 10_000), rng.uniform(-0.8, 0.3, 10_000), rng.uniform(0.2, 1.2, 10_000),
+                         rng.uniform(-0.3, 0.3, 10_000)])
+    x = task_position(q)
+    batch = solve_ik(x[:, :3], x[:, 4:6], x[:, 3], x[:, 6]).q
+    scalar = np.array([solve_ik(list(x[k, :3]), list(x[k, 4:6]), float(x[k, 3]), float(x[k, 6])).q for k in range(len(x))])
+    np.testing.assert_allclose(scalar, batch, atol=1e-12, rtol=0)
+    np.testing.assert_allclose(batch, q, atol=1e-9)  # and both are the IK of the targets

@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from biped_pin.kinematics import (
+from biped_pin.kinematics.forward import (
     cog_jacobian,
     cog_position,
     com_jacobian,

@@ -9,8 +9,8 @@ import pytest
 import yourdfpy
 
 from biped_pin import JOINT_NAMES, URDF_PATH, ModelLoadError, load_robot, urdf_string, write_urdf
-from biped_pin.kinematics import cog_position, swing_foot_pose
-from biped_pin.model import INITIAL_STATE_AS_PRINTED
+from biped_pin.kinematics.forward import cog_position, swing_foot_pose
+from biped_pin.robot.thesis import INITIAL_STATE_AS_PRINTED
 
 
 def test_committed_urdf_is_what_the_generator_writes():

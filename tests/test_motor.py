@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from biped_pin import InvalidParameter
-from biped_pin.motor import THESIS_MOTOR, IdealActuators, Motor, MotorBank
+from biped_pin.sim.motor import THESIS_MOTOR, IdealActuators, Motor, MotorBank
 
 
 def test_table_4_1():

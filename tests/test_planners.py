@@ -6,7 +6,8 @@ import sys
 import numpy as np
 import pytest
 
-from planners import (
+from biped_pin.errors import BipedError
+from biped_pin.planners import (
     FOOT_LENGTH,
     THESIS_OBSERVER_POLES,
     THESIS_POLES,
@@ -26,7 +27,6 @@ from planners import (
     step_references,
     swing_height,
 )
-from planners.errors import BipedError
 
 K_PRINTED = np.array([66.75, 21.32, -224.78, -12.5])  # (3.29)
 L_PRINTED = np.array([-0.9, -3.67, -0.05, -1.27])  # (3.34)
@@ -47,9 +47,13 @@ def plan(pendulum, design):
     return plan_cog_x(pendulum, *design)
 
 
-def test_planners_never_import_pinocchio_or_biped_pin():
-    code = ("import sys, planners, planners.figures; "
-            "bad = [m for m in sys.modules if m.startswith(('pinocchio', 'biped_pin', 'viewer'))]; "
+def test_planners_never_import_pinocchio_or_the_rest_of_biped_pin():
+    # planners is pure numerics: it may use the package's exception tree and
+    # field checks, nothing that loads Pinocchio, the robot or the viewer.
+    code = ("import sys, biped_pin.planners, biped_pin.plots.chapter3; "
+            "allowed = ('biped_pin.planners', 'biped_pin.plots'); "
+            "bad = [m for m in sys.modules if m.startswith('pinocchio') or (m.startswith('biped_pin.') "
+            "and not m.startswith(allowed) and m not in ('biped_pin.errors', 'biped_pin.checks', 'biped_pin.io'))]; "
             "print(bad); raise SystemExit(1 if bad else 0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
@@ -281,7 +285,7 @@ def test_bad_gait_value_is_named():
 
 
 def test_chapter_3_figures_are_written(plan, tmp_path):
-    from planners.figures import chapter_3_figures
+    from biped_pin.plots.chapter3 import chapter_3_figures
 
     paths = chapter_3_figures(plan, step_references(Gait(), plan), tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig_3_5.png", "fig_3_6.png", "fig_3_7.png", "fig_3_9.png"]

@@ -5,9 +5,9 @@ import pinocchio as pin
 import pytest
 
 from biped_pin.control import PD, PID, ComputedTorque, JointReference, PDGravity, thesis_controllers
-from biped_pin.dynamics import kinetic_energy, potential_energy
-from biped_pin.motor import IdealActuators, MotorBank
-from biped_pin.simulate import JointTrajectory, StepLog, simulate, simulate_step, thesis_step
+from biped_pin.robot.dynamics import kinetic_energy, potential_energy
+from biped_pin.sim.motor import IdealActuators, MotorBank
+from biped_pin.sim.welded import JointTrajectory, StepLog, simulate, simulate_step, thesis_step
 
 
 @pytest.fixture(scope="module")
@@ -214,7 +214,7 @@ def test_bad_gains_are_refused():
 
 
 def test_chapter_4_figures_and_table(logs, tmp_path, robot):
-    from biped_pin.figures import chapter_4_figures, tracking_table
+    from biped_pin.plots.walk import chapter_4_figures, tracking_table
 
     paths = chapter_4_figures(logs, tmp_path, robot.params)
     names = sorted(p.name for p in tmp_path.iterdir())

@@ -4,7 +4,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from biped_pin.support import RIGHT_STANCE_AT_ORIGIN, Stance, com_shift_at_swap, landmarks, swap_support
+from biped_pin.kinematics.change_of_base import RIGHT_STANCE_AT_ORIGIN, Stance, com_shift_at_swap, landmarks, swap_support
 
 
 @pytest.fixture

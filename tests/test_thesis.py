@@ -10,7 +10,7 @@ the list cannot hide a real match.
 import numpy as np
 import pinocchio as pin
 
-from biped_pin.dynamics import coriolis_matrix, gravity, mass_matrix
+from biped_pin.robot.dynamics import coriolis_matrix, gravity, mass_matrix
 from biped_pin.thesis import (
     ERRATA,
     corrected_christoffel,

@@ -9,11 +9,11 @@ import time
 import numpy as np
 import pytest
 
-from biped_pin.walk import walk
+from biped_pin.gait.engine import walk
+from biped_pin.viewer import NullBackend, export_replay, serve, walk_frames
+from biped_pin.viewer.backend import draw
+from biped_pin.viewer.frames import physical_name
 from tests.browser import find_browser, start_driver
-from viewer import NullBackend, export_replay, serve, walk_frames
-from viewer.backend import draw
-from viewer.frames import physical_name
 
 PARTS = {"right_foot_0", "right_foot_1", "right_shin_0", "right_thigh_0", "pelvis_0", "torso_0", "torso_1",
          "left_thigh_0", "left_shin_0", "left_foot_0", "left_foot_1"}
@@ -162,13 +162,11 @@ def test_two_live_servers_take_different_ports(robot, log):
 @needs_browser
 def test_mesh_replay_of_another_robot_in_a_real_browser(tmp_path):
     pytest.importorskip("example_robot_data")
-    from biped_pin.biped_walk import walk_biped
-    from biped_pin.robots import load_biped
-    from viewer.meshes import export_mesh_replay
+    from biped_pin import load_robot, walk
 
-    b = load_biped("talos_legs")
-    wl = walk_biped(b, 1)
-    path = export_mesh_replay(b.robot, wl.time, wl.q, tmp_path / "talos.html", markers={"com": wl.com})
+    b = load_robot("talos_legs")
+    wl = walk(b, 1, plant="ideal")
+    path = export_replay(b, wl, tmp_path / "talos.html")
     driver = start_driver()
     try:
         driver.get(path.resolve().as_uri())
@@ -182,4 +180,4 @@ def test_mesh_replay_of_another_robot_in_a_real_browser(tmp_path):
         driver.quit()
     names = {g.name for g in b.robot.visual_model.geometryObjects}
     assert names <= set(info["parts"])
-    assert info["frames"] == int(wl.time[-1] * 30) + 1
+    assert info["frames"] == int((wl.time[-1] - wl.time[0]) * 30 + 1e-9) + 1

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from biped_pin import InvalidParameter
-from biped_pin.walk import StepStateMachine, WalkGait, WalkLog, steps_for_distance, walk, walk_to
+from biped_pin import InvalidParameter, WalkGait, WalkLog, walk, walk_to
+from biped_pin.gait.params import steps_for_distance
+from biped_pin.gait.state_machine import StepStateMachine
 
 
 @pytest.fixture(scope="module")
@@ -85,12 +86,14 @@ def test_feet_never_penetrate_the_floor_and_land_flat(robot, walk4):
 @pytest.mark.parametrize("law", ["ct", "pdg", "pid", "pd"])
 def test_zmp_over_a_four_step_walk(robot, law):
     log = walk4_log = walk(robot, 4, controller=law)
-    assert walk4_log.zmp_margin.min() > 0.0, f"{law}: sagittal ZMP leaves the sole"
+    assert walk4_log.sagittal_margin.min() > 0.0, f"{law}: sagittal ZMP leaves the sole"
     assert log.lateral_margin.min() < 0.0  # the documented lateral result (docs/errata.md)
+    # The real support polygon (the sole's rectangle) is left sideways: its margin is the lateral one.
+    np.testing.assert_allclose(log.zmp_margin, np.minimum(log.sagittal_margin, log.lateral_margin), atol=1e-15)
 
 
 def test_walk_to_a_distance(robot):
-    n, rest = steps_for_distance(0.5)
+    n, rest = steps_for_distance(0.5, WalkGait())
     assert (n, round(rest, 12)) == (3, 0.05)
     log = walk_to(robot, 0.3)
     assert log.step_index.max() == 2  # 2 steps: 3 single supports
@@ -99,7 +102,7 @@ def test_walk_to_a_distance(robot):
 @pytest.mark.parametrize("d", [-0.1, 0.1, float("nan")])
 def test_bad_distance(d):
     with pytest.raises(InvalidParameter, match="distance"):
-        steps_for_distance(d)
+        steps_for_distance(d, WalkGait())
 
 
 def test_unreachable_gait_is_refused(robot):
@@ -116,5 +119,5 @@ def test_walk_log_round_trips(tmp_path, walk4):
     assert list(back.stance_leg[:2]) == ["right", "right"]
     c = walk4.save_csv(tmp_path / "walk.csv")
     lines = c.read_text().splitlines()
-    assert len(lines) == walk4.time.size + 1 and lines[0].startswith("time_s,state,step,stance_leg")
+    assert len(lines) == walk4.time.size + 1 and lines[0].startswith("time_s,state,step,phase")
     assert sorted(x.name for x in tmp_path.iterdir()) == ["walk.csv", "walk.npz"]

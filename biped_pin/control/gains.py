@@ -32,7 +32,7 @@ import pinocchio as pin
 from biped_pin.control.base import Controller
 from biped_pin.control.classical import PD, PID, PDGravity
 from biped_pin.control.computed_torque import ComputedTorque
-from biped_pin.motor import MotorBank
+from biped_pin.sim.motor import MotorBank
 
 OMEGA = 100.0  # [rad/s] closed-loop natural frequency of every joint
 OMEGA_I = 2.0  # [rad/s] PID integral rate, Ki = OMEGA_I Kp

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from biped_pin._checks import vector
-from biped_pin.params import BipedParams
+from biped_pin.checks import vector
+from biped_pin.robot.params import BipedParams
 from biped_pin.thesis import corrected_gc, corrected_h, printed_gc, printed_h
 from biped_pin.thesis._terms import Terms
 from biped_pin.thesis.errata import ERRATA, Erratum, wrong_items

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from biped_pin.params import THESIS_PARAMS, BipedParams
+from biped_pin.robot.params import THESIS_PARAMS, BipedParams
 
 
 class Terms:

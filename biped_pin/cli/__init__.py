@@ -1,0 +1,110 @@
+"""The ``biped-pin`` command line. Library code does not print; this module does.
+
+Exit codes: 0 success, 1 a run failed on its own terms (a typed biped-pin
+error), 2 bad usage or a bad value (one line on stderr naming the argument),
+130 interrupted (SIGINT), 143 terminated (SIGTERM); neither leaves output files.
+"""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import sys
+from collections.abc import Sequence
+
+from biped_pin import __version__
+from biped_pin.cli import info
+from biped_pin.cli.common import Parser, nonnegative_float, positive_float, positive_int
+from biped_pin.cli.study import sweep_verb
+from biped_pin.cli.walk import view_verb, walk_verb
+from biped_pin.errors import BipedError
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser, with one sub-command per verb."""
+    parser = Parser(prog="biped-pin", description="Gait studies of the seven-joint biped of the thesis.")
+    parser.add_argument("--version", action="version", version=f"biped-pin {__version__}")
+    sub = parser.add_subparsers(dest="verb", required=True, parser_class=Parser)
+
+    p = sub.add_parser("walk", help="simulate a walk; write the log, figures and a replay")
+    how = p.add_mutually_exclusive_group()
+    how.add_argument("--steps", type=positive_int, default=4, help="changes of base (default 4)")
+    how.add_argument("--distance", type=nonnegative_float, help="walk towards a target this far ahead [m]")
+    p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid"], default=None,
+                   help="computed torque, PD, PD + gravity, PID (default ct)")
+    p.add_argument("--dt", type=positive_float, default=1e-3, help="control period [s] (default 0.001)")
+    p.add_argument("--duration", type=positive_float, help="single-support duration [s] (default 2)")
+    p.add_argument("--stride", type=positive_float,
+                   help="swing-foot travel per step [m] (default 0.3 for the thesis robot, 0.2 for the others)")
+    p.add_argument("--apex", type=positive_float, help="swing-foot apex [m] (default 0.04)")
+    p.add_argument("--lateral-shift", type=positive_float,
+                   help="torso-point lateral travel [m] (default 0.04)")
+    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--robot", default="thesis", help="robot to walk (default thesis; see 'biped-pin robots')")
+    p.set_defaults(func=walk_verb)
+
+    p = sub.add_parser("view", help="live browser playback of a saved walk log")
+    p.add_argument("log", help="a walk.npz written by 'biped-pin walk'")
+    p.add_argument("--seconds", type=positive_float, help="stop after this long [s] (default: until Ctrl-C)")
+    p.set_defaults(func=view_verb)
+
+    p = sub.add_parser("figures", help="regenerate the thesis figures of chapters 3 and 4")
+    p.add_argument("--out", default="out/figures", help="folder to write into (default: out/figures)")
+    p.set_defaults(func=info.figures)
+
+    p = sub.add_parser("urdf", help="write the URDF for Table 2.1 or changed parameters")
+    p.add_argument("output", help="file to write")
+    p.add_argument("--torso-mass", type=positive_float, help="m4 [kg]")
+    p.add_argument("--shin-length", type=positive_float, help="l1 = l6 [m]")
+    p.add_argument("--thigh-length", type=positive_float, help="l2 = l5 [m]")
+    p.set_defaults(func=info.urdf)
+
+    p = sub.add_parser("sweep", help="run a parameter sweep of walks on all cores or a Dask cluster")
+    p.add_argument("space", help="a TOML file with a [grid] table or [[sample]] tables, and optional [fixed]")
+    p.add_argument("--workers", type=positive_int, help="local worker processes (default: all cores; 1: serial)")
+    p.add_argument("--scheduler", help="a Dask scheduler address, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--out", default="results.parquet", help="results table, .parquet or .csv (default results.parquet)")
+    p.add_argument("--store", help="resume file (JSON lines); default: beside --out, removed when done")
+    p.add_argument("--plot", metavar="METRIC", help="also plot this metric over --x and --y")
+    p.add_argument("--x", help="parameter along the plot's x axis")
+    p.add_argument("--y", help="parameter along the plot's y axis")
+    p.set_defaults(func=sweep_verb)
+
+    p = sub.add_parser("robots", help="list the bipeds that can be loaded; --compare for the comparison table")
+    p.add_argument("--compare", action="store_true", help="also print the comparison with the thesis robot")
+    p.set_defaults(func=info.robots)
+
+    p = sub.add_parser("errata", help="print the table of printed vs verified thesis items")
+    p.set_defaults(func=info.errata)
+
+    p = sub.add_parser("summary", help="load the robot and print masses, q0 and its CoG")
+    p.add_argument("--urdf", help="a URDF file instead of the built-in robot")
+    p.set_defaults(func=info.summary)
+    return parser
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C: the run unwinds and leaves no partial output."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    args = build_parser().parse_args(argv)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return int(args.func(args))
+    except BipedError as exc:
+        print(f"biped-pin: error: {exc}", file=sys.stderr)
+        return 1
+    except Terminated:
+        print("biped-pin: terminated; no partial output was left", file=sys.stderr)
+        return 143
+    except KeyboardInterrupt:
+        print("biped-pin: interrupted; no partial output was left", file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)

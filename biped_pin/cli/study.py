@@ -1,0 +1,58 @@
+"""The sweep verb."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from biped_pin.cli.common import usage
+
+
+def sweep_verb(args: argparse.Namespace) -> int:
+    from biped_pin.study.sweep import expand, load_space, plot_metric, sweep, write_table
+
+    out = Path(args.out)
+    if out.suffix not in (".parquet", ".csv"):
+        usage(f"argument --out: {args.out!r} must end in .parquet or .csv")
+    space, fixed = load_space(args.space)
+    samples = expand(space, fixed)  # a bad space stops here, before any work
+    client = None
+    if args.scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            usage("argument --scheduler: Dask's 'distributed' is not installed (pip install 'biped-pin[dask]')")
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except OSError as exc:
+            print(f"biped-pin: error: cannot reach the Dask scheduler at {args.scheduler}: {exc}", file=sys.stderr)
+            return 1
+        executor = client.get_executor()
+    else:
+        from biped_pin.study.sweep import default_executor
+
+        executor = default_executor(args.workers) if args.workers != 1 else "serial"
+    store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
+    try:
+        table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
+    finally:
+        if client is not None:
+            client.close()
+        elif not isinstance(executor, str):
+            executor.shutdown()
+    write_table(table, out)
+    if not args.store:
+        store.unlink(missing_ok=True)  # the results are whole: the resume file has done its job
+    ok = int(table["completed"].sum())
+    print(f"{len(table)} walks ({table.attrs['computed']} computed now), {ok} completed; wrote {out}")
+    if args.plot:
+        if not (args.x and args.y):
+            usage("argument --plot: needs --x and --y, the two parameters to plot over")
+        png = plot_metric(table, args.plot, args.x, args.y, out.with_suffix(".png"))
+        print(f"wrote {png}")
+    return 0
+
+
+
+__all__ = ["sweep_verb"]

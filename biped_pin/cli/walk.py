@@ -1,0 +1,85 @@
+"""The walk and view verbs: one path for every robot."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from biped_pin.cli.common import Staging, progress_bar, report, usage
+
+
+def walk_verb(args: argparse.Namespace) -> int:
+    """Walk any registry robot; write its log (npz, csv), figures and replay."""
+    from dataclasses import replace
+
+    from biped_pin.gait.engine import default_gait, walk
+    from biped_pin.gait.params import steps_for_distance
+    from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
+    from biped_pin.plots.walk import walk_figures
+    from biped_pin.robot.registry import REGISTRY, load_robot
+    from biped_pin.viewer import export_replay
+
+    if args.robot not in REGISTRY:
+        usage(f"argument --robot: unknown robot {args.robot!r}; expected one of {sorted(REGISTRY)}")
+    spec = REGISTRY[args.robot][0]
+    if not spec.walkable:
+        usage(f"argument --robot: {args.robot} cannot walk here: {spec.why}")
+    robot = load_robot(args.robot)
+    given = {k: v for k, v in (("duration", args.duration), ("stride", args.stride), ("apex_height", args.apex),
+                               ("lateral_shift", args.lateral_shift)) if v is not None}
+    gait = replace(default_gait(robot), **given)
+    plan_dt = args.dt if robot.base == "welded" else 0.01
+    for what, T in (("single-support duration", gait.duration), ("double-support duration", gait.ds_duration)):
+        if T > 0 and (abs(round(T / plan_dt) * plan_dt - T) > 1e-9 * T or plan_dt > T):
+            usage(f"argument --dt: {plan_dt} s does not divide the {what} {T} s")
+    if args.distance is not None:
+        if args.distance < gait.advance:
+            usage(f"argument --distance: {args.distance} m is shorter than one step ({gait.advance} m)")
+        n, rest = steps_for_distance(args.distance, gait)
+        print(f"target {args.distance} m ahead: {n} steps of {gait.advance} m, stopping {rest:.3f} m short")
+    else:
+        n = args.steps
+    controller = args.controller or "ct"
+    machine = StepStateMachine(n)
+    phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
+    out = Path(args.out)
+    stage = Staging(out)
+    with stage as folder:
+        log = walk(robot, n, gait, controller=controller, dt=args.dt, progress=progress_bar(phases, "walking"))
+        log.save(folder / "walk.npz")
+        log.save_csv(folder / "walk.csv")
+        walk_figures(log, folder, getattr(robot, "params", None))
+        export_replay(robot, log, folder / "replay.html")
+    s, ts, _ = log.min_margin("sagittal")
+    z, tz, ph = log.min_margin("zmp")
+    print(f"{robot.name} walked {n} steps ({n * gait.advance:.2f} m) in {log.time[-1]:.1f} s with {log.controller} "
+          f"({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
+          f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
+    report(stage.written, out / "replay.html")
+    return 0
+
+
+def view_verb(args: argparse.Namespace) -> int:
+    """Serve a saved walk log of any robot for live playback."""
+    from biped_pin.gait.log import WalkLog
+    from biped_pin.robot.registry import load_robot
+    from biped_pin.viewer import serve
+
+    log = WalkLog.load(args.log)
+    robot = load_robot(log.robot)
+    with serve(robot, log) as backend:
+        print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
+        try:
+            if args.seconds is not None:
+                time.sleep(args.seconds)
+            else:
+                while True:
+                    time.sleep(3600)
+        except KeyboardInterrupt:
+            pass
+    print("server closed")
+    return 0
+
+
+__all__ = ["view_verb", "walk_verb"]

@@ -1,0 +1,160 @@
+"""One walk engine for every biped: :func:`walk`.
+
+A walk is a chain of replaceable links (docs/architecture.md):
+
+1. the state machine of Fig. 4.13 lays out the phases;
+2. the planner of the robot's base model plans each phase (the spring-foot
+   pendulum of section 3.4 for the CoG) and the robot's IK provider solves its
+   joint references (closed form for the thesis robot, numerical otherwise);
+3. a plant simulates the walk under the tracking law;
+4. the log records it in the world frame, with the ZMP's margins in the real
+   support polygons.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from biped_pin.control.base import Controller
+from biped_pin.errors import InvalidParameter
+from biped_pin.gait.floating import plan_floating
+from biped_pin.gait.log import WalkLog
+from biped_pin.gait.params import FLOATING_GAIT, WalkGait, steps_for_distance
+from biped_pin.gait.record import build_log
+from biped_pin.gait.state_machine import StepStateMachine
+from biped_pin.gait.welded import plan_welded
+from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
+from biped_pin.robot.interface import Biped
+from biped_pin.sim.motor import MotorBank
+from biped_pin.sim.plant import PlannedPhase, Plant, default_plant, get_plant
+
+MAX_STEPS = 200
+"""The most steps one walk takes unless ``max_steps`` says otherwise (a thesis
+step at 1 kHz logs about 2.4 MB; 200 steps about 0.5 GB)."""
+
+CONTROLLERS = ("ct", "pd", "pdg", "pid")
+"""Short names of the tracking laws (computed torque, PD, PD + gravity, PID)."""
+
+
+def default_gait(robot: Biped) -> WalkGait:
+    """Table 4.2's gait for the thesis robot; :data:`FLOATING_GAIT` for a floating base."""
+    return WalkGait() if robot.base == "welded" else FLOATING_GAIT
+
+
+def walk(
+    robot: Biped,
+    n_steps: int,
+    gait: WalkGait | None = None,
+    *,
+    controller: str | Controller = "ct",
+    plant: str | Plant | None = None,
+    motors: MotorBank | None = None,
+    dt: float = 1e-3,
+    plan_dt: float | None = None,
+    pendulum: SpringFootPendulum | None = None,
+    poles: Sequence[float] = THESIS_POLES,
+    observer_poles: Sequence[float] = THESIS_OBSERVER_POLES,
+    progress: Callable[[int, int], None] | None = None,
+    max_steps: int = MAX_STEPS,
+) -> WalkLog:
+    """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
+
+    Args:
+        robot: Any biped (:func:`biped_pin.load_robot`): the thesis robot or a registry robot.
+        n_steps: Number of steps (changes of base), 1 to ``max_steps``. The walk
+            has n_steps + 1 single supports: a first step from the standing
+            posture, n_steps - 1 middle steps, and a final step back to it.
+        gait: The walk's parameters (:func:`default_gait` when omitted).
+        controller: A law, or the short name of a default one (:data:`CONTROLLERS`).
+        plant: The simulated robot: a name of :data:`biped_pin.sim.plant.PLANTS`
+            or a plant; the robot's default (``"welded"`` for the thesis robot,
+            ``"constrained"`` for a floating base) when omitted.
+        motors: The actuators (Table 4.1 for the thesis robot when omitted).
+        dt: Control period and log sample time [s].
+        plan_dt: The plan's sample period [s]: ``dt`` for the thesis robot,
+            0.01 s for a floating base (its references interpolated in between).
+        pendulum: The CoG planner's model (Table 3.1 for the thesis robot, the
+            robot's derived pendulum otherwise).
+        poles: The CoG planner's state-feedback poles [1/s] ((3.28) by default).
+        observer_poles: Its observer's poles [1/s] (twice (3.28) by default).
+        progress: Optional callable(done_phases, total_phases).
+        max_steps: The largest ``n_steps`` accepted (memory grows with it).
+
+    Raises:
+        InvalidParameter: A bad n_steps, gait, controller or plant.
+        UnreachableStep, UnreachableTarget: The gait asks more than the legs reach.
+    """
+    if isinstance(n_steps, bool) or not isinstance(n_steps, int) or not 1 <= n_steps <= max_steps:
+        raise InvalidParameter(f"n_steps = {n_steps!r}, expected a whole number from 1 to {max_steps} "
+                               "(max_steps raises the limit)")
+    if not isinstance(robot, Biped):
+        raise InvalidParameter(f"robot = {robot!r}, expected a biped from biped_pin.load_robot()")
+    if not robot.spec.walkable:
+        raise InvalidParameter(f"{robot.name} cannot walk here: {robot.spec.why}")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 0.1:
+        raise InvalidParameter(f"dt = {dt!r} s, expected a control period in (0, 0.1] s")
+    g = default_gait(robot) if gait is None else gait
+    if not isinstance(g, WalkGait):
+        raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
+    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base)
+    law: Controller | str = controller
+    if robot.base == "welded":
+        law = _thesis_law(robot, controller, motors)
+        name = law.name
+    elif controller != "ct":
+        raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by "
+                               "contact-consistent computed torque, expected 'ct'")
+    else:
+        name = "computed torque"
+    if plan_dt is None and robot.base == "welded":
+        plan_dt = dt  # the thesis robot's references are sampled at the control period
+    phases, transitions = plan(robot, n_steps, g, dt=plan_dt, pendulum=pendulum,
+                               poles=poles, observer_poles=observer_poles)
+    run = p.run(robot, phases, law, motors, dt, progress)
+    return build_log(robot, phases, run, name, p.name, transitions)
+
+
+def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float | None = None,
+         pendulum: SpringFootPendulum | None = None, poles: Sequence[float] = THESIS_POLES,
+         observer_poles: Sequence[float] = THESIS_OBSERVER_POLES,
+         ) -> tuple[list[PlannedPhase], list[tuple[float, int, int]]]:
+    """The planned walk: its phases with their joint references (the robot's IK
+    provider solved them), and the state machine's transitions (time [s], from, to).
+
+    ``dt`` is the plan's sample period [s] (1 ms for the thesis robot, 10 ms for a
+    floating base by default); the other arguments are :func:`walk`'s.
+    """
+    g = default_gait(robot) if gait is None else gait
+    machine = StepStateMachine(n_steps)
+    if robot.base == "welded":
+        pend = SpringFootPendulum() if pendulum is None else pendulum
+        phases = plan_welded(robot, machine, g, 1e-3 if dt is None else dt,  # type: ignore[arg-type]
+                             pend, poles, observer_poles)
+    else:
+        from biped_pin.robot.compare import derived_pendulum
+
+        pend = derived_pendulum(robot) if pendulum is None else pendulum  # type: ignore[arg-type]
+        phases = plan_floating(robot, machine, g, 0.01 if dt is None else dt, pend, poles, observer_poles)
+    return phases, machine.transitions
+
+
+def _thesis_law(robot, controller: str | Controller, motors: MotorBank | None) -> Controller:
+    from biped_pin.control.gains import thesis_controllers
+
+    if isinstance(controller, Controller):
+        return controller
+    if controller not in CONTROLLERS:
+        raise InvalidParameter(f"controller = {controller!r}, expected one of {list(CONTROLLERS)} or a Controller")
+    return thesis_controllers(robot, motors)[controller]
+
+
+def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwargs) -> WalkLog:
+    """Walk towards a target ``distance`` [m] ahead, Fig. 4.12: as many whole steps
+    as fit before it (a target is not walked into; the remainder is < one step).
+    """
+    g = default_gait(robot) if gait is None else gait
+    n, _ = steps_for_distance(distance, g)
+    return walk(robot, n, g, **kwargs)
+
+
+__all__ = ["CONTROLLERS", "MAX_STEPS", "default_gait", "plan", "walk", "walk_to"]

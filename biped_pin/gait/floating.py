@@ -1,0 +1,135 @@
+"""The planned walk of a floating-base biped: its phases, solved by numerical IK.
+
+The thesis's instantaneous double support cannot carry a real biped's CoM
+from one foot to the other (its own robot is spared only because the thesis
+never checks the lateral plane), so the walk alternates single supports with
+double-support phases that move the CoM across, as the field does:
+
+- double support (``gait.ds_duration``): both soles fixed, the CoM blended by
+  the quintic w of (3.37) from over one foot to over the other (and along x);
+- single support (``gait.duration``): the CoM's x from the spring-foot
+  pendulum plan of section 3.4 on the robot's own pendulum, its y over the
+  stance sole, the swing sole on the parabola (3.41).
+
+Every sample is solved by the numerical IK (stance soles all but constraints,
+the swing sole, the CoM and the base orientation as tasks).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidParameter
+from biped_pin.gait.params import WalkGait
+from biped_pin.gait.state_machine import STEP_STATES, SWAP_STATES, StepStateMachine
+from biped_pin.kinematics.numeric import Task, solve_numeric_ik
+from biped_pin.kinematics.rates import motion_rates
+from biped_pin.planners import line, observer_gains, plan_cog_x, state_feedback_gains
+from biped_pin.planners.lipm import SpringFootPendulum
+from biped_pin.planners.trajectories import swing_height
+from biped_pin.robot.compare import com_height
+from biped_pin.sim.plant import PlannedPhase
+from biped_pin.sim.welded import JointTrajectory
+
+Array = NDArray[np.float64]
+
+
+def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendulum: SpringFootPendulum,
+                  poles: Sequence[float], observer_poles: Sequence[float]) -> list[PlannedPhase]:
+    """The phases of a floating-base walk (see the module docstring), sampled at ``dt`` [s].
+
+    The state machine is advanced through the walk; its transitions are the walk's.
+    """
+    if gait.ds_duration <= 0:
+        raise InvalidParameter(f"{b.name}: a floating-base robot needs double supports, gait.ds_duration = "
+                               f"{gait.ds_duration} s, expected > 0")
+    m, d = b.robot.model, b.robot.data
+    pin.framesForwardKinematics(m, d, b.q0)
+    sole = {leg: d.oMf[m.getFrameId(b.sole_frame(leg))].copy() for leg in ("right", "left")}
+    base_frame = m.frames[2].name if m.frames[1].name == "root_joint" else m.frames[1].name
+    h = com_height(b) - gait.com_drop
+    k, ell = state_feedback_gains(pendulum, poles), observer_gains(pendulum, observer_poles)
+    s, a = gait.advance, gait.cog_sweep  # footprint spacing; the CoM sweeps +-a about the stance sole [m]
+
+    # (time, phase, com, sole targets, state, phase index) per sample
+    samples: list[tuple[float, str, Array, dict[str, pin.SE3], int, int]] = []
+    starts: list[tuple[int, str, str, float]] = []  # (state, phase, kind, start) per phase
+    t0 = 0.0
+    com = pin.centerOfMass(m, d, b.q0).copy()
+    com[2] = h
+
+    def ds(to_com: Array, state: int) -> None:
+        nonlocal t0, com
+        T = gait.ds_duration
+        starts.append((state, "ds", "ds", t0))
+        for tk in np.arange(0, T, dt):
+            w = line(np.array([tk]), T, 0.0, 1.0)[0][0]
+            samples.append((t0 + tk, "ds", com + w * (to_com - com), {f: sole[f].copy() for f in sole}, state,
+                            len(starts) - 1))
+        t0 += T
+        com = to_com.copy()
+
+    # The sequence of Fig. 4.13: single supports in the step states, the changes
+    # of base (2, 5, 8) as double supports that carry the CoM across, and state 0
+    # at both ends as the double supports that shift the weight on and off.
+    stance = "right"
+    for n_state, state in enumerate(machine.sequence()):
+        if n_state > 0:
+            machine.advance(t0)
+        if state == 0 and n_state == 0:
+            ds(np.array([sole["right"].translation[0] - a, sole["right"].translation[1], h]), state)
+        elif state == 0:
+            mid = 0.5 * (sole["right"].translation + sole["left"].translation)
+            ds(np.array([mid[0], mid[1], h]), state)
+        elif state in SWAP_STATES:
+            stance = "left" if stance == "right" else "right"
+            nxt = sole[stance].translation
+            ds(np.array([nxt[0] - a, nxt[1], h]), state)
+        else:
+            kind, leg = STEP_STATES[state]
+            swing = "left" if stance == "right" else "right"
+            st = sole[stance].translation
+            plan = plan_cog_x(pendulum, k, ell, x0=pendulum.equilibrium(-a), xf=[a, 0, 0, 0], duration=gait.duration,
+                              dt=dt, u_max=gait.cog_bound)
+            start = sole[swing].copy()
+            end = pin.SE3(start.rotation, np.array([st[0] + s, start.translation[1], start.translation[2]]))
+            tt = plan.time[:-1]
+            fx = line(tt, gait.duration, start.translation[0], end.translation[0])[0]
+            fz = swing_height(tt, gait.duration, start.translation[2], end.translation[2], gait.apex_height)[0]
+            starts.append((state, f"ss-{stance}", kind, t0))
+            for j, tk in enumerate(tt):
+                target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]]))
+                samples.append((t0 + tk, f"ss-{stance}", np.array([st[0] + plan.x_cg[j], st[1], h]),
+                                {stance: sole[stance].copy(), swing: target}, state, len(starts) - 1))
+            t0 += gait.duration
+            sole[swing] = end
+            com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
+
+    q = b.q0.copy()
+    Q = np.empty((len(samples), m.nq))
+    for n_, (_, ph, c, targets, _state, _i) in enumerate(samples):
+        # Feet on the ground are all but constraints; the swing foot is a task.
+        tasks = [Task("frame", T, b.sole_frame(f), name=f"{f} sole", weight=1e3 if ph in ("ds", f"ss-{f}") else 1.0)
+                 for f, T in targets.items()]
+        tasks.append(Task("com", c, name="centre of mass"))
+        tasks.append(Task("frame", pin.SE3.Identity(), base_frame, mask=(False, False, False, True, True, True),
+                          name="base orientation", weight=10.0))
+        q, _ = solve_numeric_ik(b.robot, tasks, q, tol=1e-7)
+        Q[n_] = q
+    V, A = motion_rates(m, Q, dt)  # of the solved motion, across the phases
+    time = np.array([x[0] for x in samples])
+    coms = np.array([x[2] for x in samples])
+    which = np.array([x[5] for x in samples])
+    phases = []
+    for i, (state, phase, kind, start) in enumerate(starts):
+        sel = which == i
+        ref = JointTrajectory(time[sel] - start, Q[sel], V[sel], A[sel])
+        phases.append(PlannedPhase(state, phase, kind, start, ref, coms[sel]))
+    return phases
+
+
+__all__ = ["plan_floating"]

@@ -1,0 +1,181 @@
+"""The one log of a walk, whatever the robot and the plant: :class:`WalkLog`."""
+
+from __future__ import annotations
+
+import csv
+import os
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidInput
+from biped_pin.io import atomic_path
+
+Array = NDArray[np.float64]
+
+_TEXT = ("robot", "controller", "plant")
+
+
+@dataclass(frozen=True)
+class WalkLog:
+    """A simulated walk, sampled at the control period, every phase in order.
+
+    The same fields, names and units for every robot. ``q`` is in the robot's
+    own coordinates: (q1, ..., q7) about the stance sole for the thesis robot
+    (welded base), base pose then joints for a floating-base robot.
+
+    Attributes:
+        robot: Registry name of the robot (``load_robot(log.robot)`` loads it).
+        controller: The tracking law's name.
+        plant: The plant that simulated it (``"welded"``, ``"constrained"``).
+        time: [s], (N,), strictly increasing.
+        q: Configurations (N, nq) [rad, m]; qd: velocities (N, nv) [rad/s, m/s].
+        q_ref: The references (N, nq).
+        tau: Actuated joint torques [N m], (N, nu).
+        voltage, current: Armature voltages [V] and currents [A], (N, nu); NaN
+            for a robot without a motor model.
+        phase: ``"ss-right"``, ``"ss-left"`` (single support on that leg) or ``"ds"``, (N,).
+        state: The state of Fig. 4.13 per sample, (N,).
+        step_index: Which phase the sample belongs to, (N,).
+        base_placement: World pose of the model's base (N, 4, 4): the stance sole
+            (thesis), the identity (floating base, whose pose is in q).
+        mirrored: Whether the model is the world's mirror image in y (the
+            thesis robot with its left leg in support), (N,).
+        sole_placement: World poses of the right and left soles (N, 2, 4, 4).
+        ground_force: Total ground force on the robot, world [N], (N, 3).
+        zmp: The ZMP on the floor, world [m], (N, 3).
+        zmp_margin: Signed distance of the ZMP inside the real support polygon
+            (the stance sole's, or the hull of both in double support) [m], (N,).
+        sagittal_margin: The same against the heel and toe edges only [m], (N,):
+            the thesis's criterion (3.4)-(3.5).
+        lateral_margin: Against the side edges only [m], (N,).
+        lifted: Where the ground would have to pull (no ZMP exists) (N,); such
+            samples carry margin -inf, never a good one.
+        com: Whole-body centre of mass, world [m], (N, 3).
+        cog_ref: The planner's point in the world: the thesis's torso point
+            ("CoG"), the CoM reference of a floating-base robot [m], (N, 3).
+        landmark_names: Names of the ``landmarks`` columns.
+        landmarks: World positions of joints, soles and the torso point [m], (N, L, 3).
+        transitions: (time [s], from, to) of the state machine, (T, 3).
+    """
+
+    robot: str
+    controller: str
+    plant: str
+    time: Array
+    q: Array
+    qd: Array
+    q_ref: Array
+    tau: Array
+    voltage: Array
+    current: Array
+    phase: NDArray[np.str_]
+    state: NDArray[np.int64]
+    step_index: NDArray[np.int64]
+    base_placement: Array
+    mirrored: NDArray[np.bool_]
+    sole_placement: Array
+    ground_force: Array
+    zmp: Array
+    zmp_margin: Array
+    sagittal_margin: Array
+    lateral_margin: Array
+    lifted: NDArray[np.bool_]
+    com: Array
+    cog_ref: Array
+    landmark_names: NDArray[np.str_]
+    landmarks: Array
+    transitions: Array
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.time)[0] if np.ndim(self.time) == 1 else -1
+        if n < 2:
+            raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 2")
+        for f in fields(self):
+            if f.name in _TEXT or f.name in ("time", "landmark_names", "transitions"):
+                continue
+            v = getattr(self, f.name)
+            if np.shape(v)[:1] != (n,):
+                raise InvalidInput(f"{f.name} has shape {np.shape(v)}, expected {n} rows (one per sample)")
+        if np.shape(self.landmarks)[1:2] != (len(self.landmark_names),):
+            raise InvalidInput(f"landmarks has shape {np.shape(self.landmarks)}, expected "
+                               f"{len(self.landmark_names)} columns, one per landmark name")
+
+    def landmark(self, name: str) -> Array:
+        """World trajectory of one landmark (``"torso_point"``, ``"left_sole"``, ...) [m], (N, 3)."""
+        names = list(self.landmark_names)
+        if name not in names:
+            raise InvalidInput(f"no landmark {name!r}; expected one of {names}")
+        return self.landmarks[:, names.index(name)]
+
+    @property
+    def stance_leg(self) -> NDArray[np.str_]:
+        """The leg in single support per sample (``"right"``, ``"left"``; ``""`` in double support)."""
+        return np.array([p[3:] if p.startswith("ss-") else "" for p in self.phase])
+
+    def tracking_error(self) -> Array:
+        """q - q_ref per sample on the joints (the base excluded) [rad], (N, nu)."""
+        nu = self.tau.shape[1]
+        return (self.q - self.q_ref)[:, -nu:]
+
+    def min_margin(self, which: str = "zmp") -> tuple[float, float, str]:
+        """(margin [m], time [s], phase) of the ZMP's closest approach to the support
+        edge; ``which`` is ``"zmp"`` (the polygon), ``"sagittal"`` or ``"lateral"``.
+        """
+        m = {"zmp": self.zmp_margin, "sagittal": self.sagittal_margin, "lateral": self.lateral_margin}.get(which)
+        if m is None:
+            raise InvalidInput(f"which = {which!r}, expected 'zmp', 'sagittal' or 'lateral'")
+        i = int(np.argmin(m))
+        return float(m[i]), float(self.time[i]), str(self.phase[i])
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the log as .npz, whole or not at all."""
+        arrays = {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
+        with atomic_path(path, suffix=".npz") as tmp:
+            np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
+        return Path(path)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> WalkLog:
+        """Read a log written by :meth:`save`.
+
+        Raises:
+            InvalidInput: Not a readable walk log (missing, truncated, a field
+                missing or arrays of inconsistent lengths).
+        """
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                kw = {f.name: z[f.name] for f in fields(cls)}
+        except (OSError, KeyError, ValueError, EOFError) as exc:
+            raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
+        except Exception as exc:  # zipfile.BadZipFile and other archive errors
+            raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
+        for k in _TEXT:
+            kw[k] = str(kw[k])
+        try:
+            return cls(**kw)
+        except InvalidInput as exc:
+            raise InvalidInput(f"{path}: not a consistent walk log: {exc}") from exc
+
+    def save_csv(self, path: str | os.PathLike[str]) -> Path:
+        """Write the main signals as a flat CSV (one row per sample), whole or not at all."""
+        nq, nu = self.q.shape[1], self.tau.shape[1]
+        with atomic_path(path) as tmp, open(tmp, "w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh)
+            w.writerow(["time_s", "state", "step", "phase"]
+                       + [f"q{j + 1}" for j in range(nq)] + [f"q{j + 1}_ref" for j in range(nq)]
+                       + [f"tau{j + 1}_Nm" for j in range(nu)] + [f"V{j + 1}_V" for j in range(nu)]
+                       + ["zmp_x_m", "zmp_y_m", "zmp_margin_m", "sagittal_margin_m", "lateral_margin_m",
+                          "cog_ref_x_m", "cog_ref_y_m", "cog_ref_z_m", "com_x_m", "com_y_m", "com_z_m"])
+            for k in range(self.time.size):
+                w.writerow([f"{self.time[k]:.6f}", int(self.state[k]), int(self.step_index[k]), self.phase[k]]
+                           + [f"{v:.9g}" for v in (*self.q[k], *self.q_ref[k], *self.tau[k], *self.voltage[k],
+                                                   self.zmp[k, 0], self.zmp[k, 1], self.zmp_margin[k],
+                                                   self.sagittal_margin[k], self.lateral_margin[k],
+                                                   *self.cog_ref[k], *self.com[k])])
+        return Path(path)
+
+
+__all__ = ["WalkLog"]

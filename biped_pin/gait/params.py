@@ -1,0 +1,79 @@
+"""The one gait dataclass of every walk: Table 4.2's numbers, and the double support real bipeds need."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from biped_pin.checks import check_fields
+from biped_pin.errors import InvalidParameter
+
+
+@dataclass(frozen=True)
+class WalkGait:
+    """Parameters of a periodic walk (Table 4.2, section 3.4; docs/gait.md).
+
+    Attributes:
+        duration: Single-support duration [s] (Table 4.2: 2).
+        stride: The swing foot's travel in one step [m] (Table 4.2's 0.3 m
+            "longitud de paso"). The footprints are stride / 2 apart.
+        apex_height: Swing-sole apex [m] (Table 4.2: 0.04).
+        lateral_shift: Torso-point travel towards the stance foot about the
+            pelvis centre [m] (the thesis robot): it goes from l3 + shift to
+            l3 - shift in a middle step.
+        ds_duration: Double-support duration [s] at each change of base and at
+            both ends. 0 is the thesis's instantaneous change of base (its
+            robot only); a floating-base robot needs > 0 to carry its CoM from
+            one foot to the other.
+        com_drop: The CoM lowered from standing for walking [m] (floating-base
+            robots: the knees more bent, away from the straight-leg singularity).
+        cog_bound: Bound |u| on the planned CoG acceleration of section 3.4
+            [m/s^2] (the thesis: 1).
+    """
+
+    duration: float = 2.0
+    stride: float = 0.3
+    apex_height: float = 0.04
+    lateral_shift: float = 0.04
+    ds_duration: float = 0.0
+    com_drop: float = 0.05
+    cog_bound: float = 1.0
+
+    def __post_init__(self) -> None:
+        check_fields(self, ("duration", "stride", "apex_height", "lateral_shift", "cog_bound"), "gait", InvalidParameter)
+        check_fields(self, ("ds_duration", "com_drop"), "gait", InvalidParameter, positive=False)
+        for name in ("ds_duration", "com_drop"):
+            if getattr(self, name) < 0:
+                raise InvalidParameter(f"gait {name} = {getattr(self, name)!r}, expected a finite number >= 0")
+
+    @property
+    def advance(self) -> float:
+        """Footprint spacing s = stride / 2: how far the robot moves per step [m]."""
+        return self.stride / 2
+
+    @property
+    def cog_sweep(self) -> float:
+        """a = s / 2: the CoG goes from -a to +a about the stance ankle [m]."""
+        return self.advance / 2
+
+
+FLOATING_GAIT = WalkGait(stride=0.2, ds_duration=2.0, cog_bound=0.5)
+"""The default gait of the floating-base robots: a 0.2 m stride, 2 s double
+supports, and half the thesis's bound on the CoG acceleration (with 1, the
+saturated start of the plan puts the ZMP 22 mm (Talos) and 38 mm (G1) past the heel, measured)."""
+
+
+def steps_for_distance(distance: float, gait: WalkGait) -> tuple[int, float]:
+    """Fig. 4.12: the whole number of steps that covers ``distance`` [m] without
+    passing it, and the distance left over [m] (the robot stops short of the target).
+    """
+    if isinstance(distance, bool) or not isinstance(distance, (int, float)) or not math.isfinite(distance) \
+            or distance < 0:
+        raise InvalidParameter(f"distance = {distance!r} m, expected a finite number >= 0")
+    n = int(math.floor(distance / gait.advance + 1e-9))
+    if n < 1:
+        raise InvalidParameter(f"distance = {distance} m is shorter than one step ({gait.advance} m)")
+    return n, distance - n * gait.advance
+
+
+__all__ = ["FLOATING_GAIT", "WalkGait", "steps_for_distance"]

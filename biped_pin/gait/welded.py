@@ -1,0 +1,95 @@
+"""The planned walk of the thesis robot, section 4.2.2: its single supports in the stance frame.
+
+A periodic walk from the thesis's numbers (docs/gait.md has the derivation):
+the torso point sweeps from -a to +a about the stance ankle in each single
+support, the swing foot travels from the previous footprint to the next, and
+the change of base is instantaneous. Continuity of the CoG across a change of
+base needs a footprint spacing s = 2a; Table 4.2's "longitud de paso" of 0.3 m
+is the swing foot's travel per step, 2s (a stride), so s = 0.15 m and
+a = 0.075 m, 5 mm short of section 3.4's 0.08 m. The first step starts from
+(4.15) and the final step returns to it, as states 3 and 6 say. Each phase's
+references are solved by the closed-form IK (2.8)-(2.38) with its rates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from biped_pin.errors import InvalidParameter
+from biped_pin.gait.params import WalkGait
+from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
+from biped_pin.kinematics.closed_form import task_position
+from biped_pin.planners import Gait, SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains, step_references
+from biped_pin.robot.thesis import BipedRobot
+from biped_pin.sim.plant import PlannedPhase
+from biped_pin.sim.welded import joint_trajectory
+
+
+def phase_gait(robot: BipedRobot, g: WalkGait, kind: str, z_cg: float) -> tuple[Gait, float]:
+    """The single-support Gait (planners) and the CoG target [m] of one phase."""
+    p = robot.params
+    if p is None:
+        raise InvalidParameter("the thesis walk needs a robot with known parameters (load_robot(params=...))")
+    l3 = p.pelvis.length
+    s, a, dy = g.advance, g.cog_sweep, g.lateral_shift
+    start = task_position(robot.q0)  # the posture (4.15): x_cg, y, z, phx, x_p, z_p, php
+    common = dict(duration=g.duration, apex_height=g.apex_height, cog_height=z_cg,
+                  leg_length=p.shin.length + p.thigh.length,
+                  hip_height=z_cg - p.torso.length - p.foot.length)
+    if kind == "first":
+        gait = Gait(foot_start=float(start[4]), step_length=s - float(start[4]), cog_y_start=float(start[1]),
+                    cog_y_end=l3 - dy, foot_z_start=float(start[5]), torso_pitch_start=float(start[3]),
+                    foot_pitch_start=float(start[6]), **common)
+        return gait, a
+    if kind == "middle":
+        return Gait(foot_start=-s, step_length=2 * s, cog_y_start=l3 + dy, cog_y_end=l3 - dy, **common), a
+    gait = Gait(foot_start=-s, step_length=float(start[4]) + s, cog_y_start=l3 + dy, cog_y_end=float(start[1]),
+                foot_z_end=float(start[5]), torso_pitch_end=float(start[3]), foot_pitch_end=float(start[6]), **common)
+    return gait, float(start[0])
+
+
+def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt: float,
+                pendulum: SpringFootPendulum, poles: Sequence[float], observer_poles: Sequence[float]) -> list[PlannedPhase]:
+    """The single supports of the thesis walk, their references in each stance frame.
+
+    The state machine is advanced through the walk; its transitions are the walk's.
+
+    Raises:
+        InvalidParameter: A gait with double supports (the welded base has none).
+        UnreachableStep, UnreachableTarget: The gait asks more than the legs reach.
+    """
+    if gait.ds_duration != 0:
+        raise InvalidParameter(f"gait.ds_duration = {gait.ds_duration} s: the thesis robot's welded base changes "
+                               "support instantaneously, expected 0")
+    k_fb, l_obs = state_feedback_gains(pendulum, poles), observer_gains(pendulum, observer_poles)
+    z_cg = float(task_position(robot.q0)[2])
+    steps = [(st, *STEP_STATES[st]) for st in machine.sequence() if st in STEP_STATES]
+    phases: list[PlannedPhase] = []
+    x_state = None  # the pendulum's state, carried across a change of base
+    t_offset = 0.0
+    for state, kind, leg in steps:
+        while machine.state != state:
+            machine.advance(t_offset)
+        gph, x_target = phase_gait(robot, gait, kind, z_cg)
+        if x_state is None:
+            x0 = pendulum.equilibrium(float(task_position(robot.q0)[0]))
+        else:
+            x0 = np.array([x_state[0] - gait.advance, x_state[1], 0.0, 0.0])
+            x0[2] = pendulum.equilibrium(x0[0])[2]
+        plan = plan_cog_x(pendulum, k_fb, l_obs, x0=x0, xf=[x_target, 0, 0, 0], duration=gait.duration, dt=dt,
+                          u_max=gait.cog_bound)
+        refs = step_references(gph, plan)
+        jt = joint_trajectory(refs, params=robot.params)
+        phases.append(PlannedPhase(state, f"ss-{leg}", kind, t_offset, jt, refs.cog[0][:, :3].copy()))
+        t_offset += gait.duration
+        x_state = plan.state[-1]
+        if kind != "final":
+            machine.advance(t_offset)  # the change of base
+    while not machine.finished:
+        machine.advance(t_offset)
+    return phases
+
+
+__all__ = ["phase_gait", "plan_welded"]

@@ -1,0 +1,152 @@
+"""The change of support at the end of a step, (2.39)-(2.40), Fig. 2.8.
+
+The model always has its stance leg at y = 0 and its swing leg at y = +2 l3.
+With the right leg in support that is the world's layout (y points left);
+with the left leg in support the model is the world's mirror image in y. A
+:class:`Stance` records the stance sole's world placement and which physical
+leg it is, so that model points map to world points either way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from biped_pin.checks import vector
+from biped_pin.errors import InvalidInput
+
+Array = NDArray[np.float64]
+_MIRROR = np.diag([1.0, -1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class Stance:
+    """Where the model's base, the stance sole, is in the world.
+
+    Attributes:
+        placement: World pose of the stance sole frame (rotation, translation [m]).
+        leg: ``"right"`` or ``"left"``: the physical leg in support. With the
+            left leg the model is mirrored in y.
+    """
+
+    placement: pin.SE3
+    leg: str = "right"
+
+    def __post_init__(self) -> None:
+        if self.leg not in ("right", "left"):
+            raise InvalidInput(f"leg = {self.leg!r}, expected 'right' or 'left'")
+
+    @property
+    def mirrored(self) -> bool:
+        """True when the model is the world's mirror image (left leg in support)."""
+        return self.leg == "left"
+
+    def to_world(self, points: ArrayLike) -> Array:
+        """Map model points (..., 3) [m] to world points."""
+        P = np.asarray(points, dtype=float)
+        if self.mirrored:
+            P = P @ _MIRROR
+        return P @ self.placement.rotation.T + self.placement.translation
+
+    def rotation_to_world(self, R: ArrayLike) -> Array:
+        """Map a model-frame rotation to the world, mirrored as a proper rotation."""
+        Rm = np.asarray(R, dtype=float)
+        if self.mirrored:
+            Rm = _MIRROR @ Rm @ _MIRROR
+        return self.placement.rotation @ Rm
+
+
+RIGHT_STANCE_AT_ORIGIN = Stance(pin.SE3.Identity(), "right")
+"""State 1 of Fig. 4.13: the right leg in support at the world origin."""
+
+
+def swapped_configuration(q: ArrayLike) -> Array:
+    """The configuration of the same posture with the other foot as the base.
+
+    With every pitch measured from the same physical link, the new stance
+    chain is the old swing chain read backwards: q' = -(q7, q6, q5, q4, q3, q2, q1).
+    q4 changes sign because the model is mirrored in y at every swap.
+    """
+    return -vector(q, "q")[::-1].copy()
+
+
+def swap_support(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple[Array, Stance]:
+    """Change the base to the swing foot, (2.39)-(2.40).
+
+    Args:
+        robot: The model (for the swing sole's placement).
+        q: Configuration at the end of the step [rad].
+        stance: The current stance.
+
+    Returns:
+        (q_new, stance_new): the same physical posture with the other leg as the
+        stance leg, and the new stance sole's world placement.
+    """
+    qv = vector(q, "q")
+    fid = robot.model.getFrameId("swing_sole")
+    pin.framesForwardKinematics(robot.model, robot.data, qv)
+    sole = robot.data.oMf[fid]
+    placement = pin.SE3(stance.rotation_to_world(sole.rotation), stance.to_world(sole.translation))
+    new_leg = "left" if stance.leg == "right" else "right"
+    return swapped_configuration(qv), Stance(placement, new_leg)
+
+
+LANDMARK_NAMES = ("right_sole", "right_ankle", "right_knee", "right_hip", "pelvis_centre", "torso_point",
+                  "left_hip", "left_knee", "left_ankle", "left_sole")
+"""Physical landmarks, in a fixed order whichever leg is in support."""
+
+
+def landmarks(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> dict[str, Array]:
+    """World positions [m] of the physical joints, soles and torso point, keyed by
+    physical name (``"right_knee"``, ``"left_sole"``, ``"torso_point"``, ...).
+    """
+    qv = vector(q, "q")
+    m, d = robot.model, robot.data
+    pin.framesForwardKinematics(m, d, qv)
+    near = "right" if stance.leg == "right" else "left"
+    far = "left" if near == "right" else "right"
+
+    def at(frame: str) -> Array:
+        return np.array(d.oMf[m.getFrameId(frame)].translation)
+
+    l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
+    pelvis_centre = np.array(d.oMf[m.getFrameId("pelvis")].act(np.array([0.0, l3, 0.0])))
+    model_points = {
+        f"{near}_sole": at("stance_sole"),
+        f"{near}_ankle": at("stance_shin"),
+        f"{near}_knee": at("stance_thigh"),
+        f"{near}_hip": at("pelvis"),
+        "pelvis_centre": pelvis_centre,
+        "torso_point": at("torso_cog"),
+        f"{far}_hip": at("swing_thigh"),
+        f"{far}_knee": at("swing_shin"),
+        f"{far}_ankle": at("swing_foot"),
+        f"{far}_sole": at("swing_sole"),
+    }
+    return {k: stance.to_world(model_points[k]) for k in LANDMARK_NAMES}
+
+
+def com_shift_at_swap(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple[Array, float]:
+    """World shift of the whole-body centre of mass caused by a swap [m].
+
+    The thesis's model puts each leg's thigh and shin CoGs at lc from the knee
+    and the ankle on the stance leg but at lc from the hip and the knee on the
+    swing leg (0r_1, 0r_2 vs 0r_5, 0r_6 of section 2.5), so after a swap the
+    same posture has its mass elsewhere.
+
+    Returns:
+        (shift, link_shift): the CoM's world displacement (3,), and the distance
+        each leg link's own CoG moves along its link, |l - 2 lc| (largest) [m].
+    """
+    from biped_pin.kinematics.forward import com_position
+
+    qv = vector(q, "q")
+    before = stance.to_world(com_position(robot, qv))
+    q2, s2 = swap_support(robot, qv, stance)
+    after = s2.to_world(com_position(robot, q2))
+    p = robot.params
+    link_shift = 0.0 if p is None else max(abs(p.shin.length - 2 * p.shin.com), abs(p.thigh.length - 2 * p.thigh.com))
+    return after - before, link_shift

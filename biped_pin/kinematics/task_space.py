@@ -1,0 +1,144 @@
+"""The thesis robot's 7 task coordinates (x_cg, y_cg, z_cg, phi_x, x_p, z_p, phi_p) as functions of
+q, their Jacobian and second derivatives, and the joint rates qd = J^-1 xd, qdd = J^-1 (xdd - Jdot qd),
+section 2.4: (2.2)-(2.7), (2.11), (2.25).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from biped_pin.errors import InvalidInput, SingularConfiguration
+from biped_pin.robot.params import THESIS_PARAMS, BipedParams
+
+Array = NDArray[np.float64]
+
+
+_STANCE = (("1", "l1"), ("12", "l2"))
+_SWING = (("1235", "l2"), ("12356", "l1"), ("123567", "l0"))
+
+
+def _sel(idx: str) -> Array:
+    s = np.zeros(7)
+    for ch in idx:
+        s[int(ch) - 1] = 1.0
+    return s
+
+
+def task_position(q: ArrayLike, params: BipedParams | None = None) -> Array:
+    """The 7 task coordinates of configurations q, shape (..., 7): (2.2)-(2.7), (2.11), (2.25)."""
+    Q = np.asarray(q, dtype=float)
+    p = THESIS_PARAMS if params is None else params
+    L = {"l0": p.foot.length, "l1": p.shin.length, "l2": p.thigh.length}
+    l3, l4 = p.pelvis.length, p.torso.length
+    ang = {k: Q @ _sel(k) for k in ("1", "12", "123", "1235", "12356", "123567")}
+    hx = sum(L[lk] * np.sin(ang[i]) for i, lk in _STANCE)
+    hz = L["l0"] + sum(L[lk] * np.cos(ang[i]) for i, lk in _STANCE)
+    c4, s4 = np.cos(Q[..., 3]), np.sin(Q[..., 3])
+    xp = hx - sum(L[lk] * np.sin(ang[i]) for i, lk in _SWING)
+    zp = hz - sum(L[lk] * np.cos(ang[i]) for i, lk in _SWING)
+    return np.stack([hx + l4 * np.sin(ang["123"]) * c4, l3 - l4 * s4, hz + l4 * np.cos(ang["123"]) * c4,
+                     ang["123"], xp, zp, ang["123567"]], axis=-1)
+
+
+def task_jacobian(q: ArrayLike, params: BipedParams | None = None) -> tuple[Array, Array]:
+    """(J, dJ) of the task coordinates: J = d task / dq, shape (..., 7, 7), and the
+    second derivatives dJ[..., r, j, k] = d^2 task_r / dq_j dq_k, for Jdot qd = dJ : qd qd.
+    """
+    Q = np.asarray(q, dtype=float)
+    p = THESIS_PARAMS if params is None else params
+    L = {"l0": p.foot.length, "l1": p.shin.length, "l2": p.thigh.length}
+    l4 = p.torso.length
+    shape = Q.shape[:-1]
+    J = np.zeros((*shape, 7, 7))
+    H = np.zeros((*shape, 7, 7, 7))
+
+    def add_sin(row: int, coef: float, idx: str, sign: float) -> None:
+        # sign * coef * sin(S q) (row 0 / 4) ; derivative coef cos(Sq) S ; second -coef sin(Sq) S S^T
+        S = _sel(idx)
+        th = Q @ S
+        J[..., row, :] += sign * coef * np.cos(th)[..., None] * S
+        H[..., row, :, :] += -sign * coef * np.sin(th)[..., None, None] * np.outer(S, S)
+
+    def add_cos(row: int, coef: float, idx: str, sign: float) -> None:
+        S = _sel(idx)
+        th = Q @ S
+        J[..., row, :] += -sign * coef * np.sin(th)[..., None] * S
+        H[..., row, :, :] += -sign * coef * np.cos(th)[..., None, None] * np.outer(S, S)
+
+    for i, lk in _STANCE:
+        for row_x, row_z in ((0, 2), (4, 5)):
+            add_sin(row_x, L[lk], i, 1.0)
+            add_cos(row_z, L[lk], i, 1.0)
+    for i, lk in _SWING:
+        add_sin(4, L[lk], i, -1.0)
+        add_cos(5, L[lk], i, -1.0)
+    # Torso point: l4 sin(A) cos(q4), l3 - l4 sin(q4), l4 cos(A) cos(q4), A = q1 + q2 + q3.
+    SA, S4 = _sel("123"), _sel("4")
+    A, q4 = Q @ SA, Q[..., 3]
+    sA, cA, s4, c4 = np.sin(A), np.cos(A), np.sin(q4), np.cos(q4)
+    e = lambda v: v[..., None]  # noqa: E731
+    ee = lambda v: v[..., None, None]  # noqa: E731
+    AA, A4, F44 = np.outer(SA, SA), np.outer(SA, S4) + np.outer(S4, SA), np.outer(S4, S4)
+    J[..., 0, :] += l4 * (e(cA * c4) * SA - e(sA * s4) * S4)
+    H[..., 0, :, :] += l4 * (ee(-sA * c4) * AA - ee(cA * s4) * A4 - ee(sA * c4) * F44)
+    J[..., 2, :] += l4 * (e(-sA * c4) * SA - e(cA * s4) * S4)
+    H[..., 2, :, :] += l4 * (ee(-cA * c4) * AA + ee(sA * s4) * A4 - ee(cA * c4) * F44)
+    J[..., 1, :] += -l4 * e(c4) * S4
+    H[..., 1, :, :] += l4 * ee(s4) * F44
+    J[..., 3, :] += SA
+    J[..., 6, :] += _sel("123567")
+    return J, H
+
+
+SINGULAR_TOL = 1e-6
+"""|sin| of a knee angle, or |cos q4|, below which the task Jacobian is singular."""
+
+
+def _check_singular(Q: Array) -> None:
+    checks = (("stance knee straight (q2 = 0 or pi)", np.sin(Q[..., 1])),
+              ("swing knee straight (q6 = 0 or pi)", np.sin(Q[..., 5])),
+              ("torso horizontal (cos q4 = 0)", np.cos(Q[..., 3])))
+    for what, v in checks:
+        bad = np.abs(v) < SINGULAR_TOL
+        if np.any(bad):
+            i = int(np.argmax(np.ravel(bad)))
+            raise SingularConfiguration(
+                f"task Jacobian singular at configuration {i}: {what}, |value| = {abs(np.ravel(v)[i]):.2e} "
+                f"< {SINGULAR_TOL:g}; joint rates are undefined there"
+            )
+
+
+def joint_rates(
+    q: ArrayLike, task_velocity: ArrayLike, task_acceleration: ArrayLike | None = None,
+    params: BipedParams | None = None,
+) -> tuple[Array, Array | None]:
+    """qd = J^-1 xd and qdd = J^-1 (xdd - Jdot qd) for the 7 task coordinates.
+
+    Args:
+        q: Configurations, (7,) or (N, 7) [rad].
+        task_velocity: (xd_cg, yd_cg, zd_cg, phid_x, xd_p, zd_p, phid_p), same leading shape.
+        task_acceleration: Their accelerations, or None for qd only.
+        params: Link lengths; Table 2.1 when omitted.
+
+    Raises:
+        SingularConfiguration: A knee is straight or the torso horizontal.
+    """
+    Q = np.asarray(q, dtype=float)
+    Xd = np.asarray(task_velocity, dtype=float)
+    if Q.shape[-1:] != (7,) or Xd.shape != Q.shape:
+        raise InvalidInput(f"q has shape {Q.shape} and task_velocity {Xd.shape}, expected equal (..., 7)")
+    _check_singular(Q)
+    J, H = task_jacobian(Q, params)
+    qd = np.linalg.solve(J, Xd[..., None])[..., 0]
+    if task_acceleration is None:
+        return qd, None
+    Xdd = np.asarray(task_acceleration, dtype=float)
+    if Xdd.shape != Q.shape:
+        raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape}")
+    jdot_qd = np.einsum("...rjk,...j,...k->...r", H, qd, qd)
+    qdd = np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0]
+    return qd, qdd
+
+
+__all__ = ["SINGULAR_TOL", "joint_rates", "task_jacobian", "task_position"]

@@ -1,0 +1,161 @@
+"""Load the thesis robot into Pinocchio."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidInput, InvalidParameter, ModelLoadError
+from biped_pin.robot.interface import LEGS, BipedSpec
+from biped_pin.robot.params import JOINT_NAMES, THESIS_PARAMS, BipedParams
+from biped_pin.robot.support import rectangle
+from biped_pin.robot.urdf import URDF_PATH, urdf_string
+
+Array = NDArray[np.float64]
+
+INITIAL_STATE = np.array([0.007, -0.32, 0.31, 0.0, -0.22, 0.44, -0.22])
+"""The thesis's initial configuration (4.15) in its consistent reading [rad].
+
+(4.15) is printed as [0.007, -0.32, 0.31, -0.22, 0.44, -0.22, 0]. Read in the
+order q1..q7 it breaks the flat-foot condition (2.38) (q5 + q6 + q7 = 0.22 rad)
+and bends the swing knee backwards. Read as (q1, q2, q3, q5, q6, q7, q4), the
+torso-roll value printed last, it satisfies (2.37) to the printed rounding and
+(2.38) exactly, keeps the torso upright over the pelvis centre (q4 = 0) and puts
+the swing sole on the floor 0.18 m behind the stance ankle: a double-support
+posture at the start of a step. See docs/errata.md.
+"""
+
+INITIAL_STATE_AS_PRINTED = np.array([0.007, -0.32, 0.31, -0.22, 0.44, -0.22, 0.0])
+"""(4.15) exactly as printed, read as q1..q7 [rad]."""
+
+
+class BipedRobot(pin.RobotWrapper):
+    """A Pinocchio :class:`~pinocchio.RobotWrapper` of the thesis robot.
+
+    Follows the ``example_robot_data.load()`` convention (``.model``, ``.data``,
+    ``.visual_model``, ``.q0``), plus the parameters it was built from.
+
+    Attributes:
+        params: The parameters of the robot, or None when it was loaded from a
+            URDF file whose parameters are not known.
+        q0: The thesis's initial configuration (4.15), consistent reading.
+    """
+
+    params: BipedParams | None
+    spec = BipedSpec("thesis", "this package, Table 2.1", "stance_sole", "swing_sole", 0.34, 0.10, "stance_hip",
+                     floating=False, foot_note="the sole length chosen in biped_pin.planners.gait.FOOT_LENGTH "
+                                               "(the thesis gives none), centred on the ankle")
+
+    @property
+    def name(self) -> str:
+        """Registry name: ``"thesis"``."""
+        return "thesis"
+
+    @property
+    def base(self) -> str:
+        """The stance sole is the base, re-based at every change of support (2.39)-(2.40)."""
+        return "welded"
+
+    @property
+    def robot(self) -> pin.RobotWrapper:
+        """This robot (it is its own Pinocchio wrapper)."""
+        return self
+
+    @property
+    def mass(self) -> float:
+        """Total mass, the stance foot included [kg]."""
+        return float(sum(i.mass for i in self.model.inertias))
+
+    def sole_frame(self, leg: str) -> str:
+        """The model's sole frames are by role: the right leg is the stance leg of state 1."""
+        if leg not in LEGS:
+            raise InvalidInput(f"leg = {leg!r}, expected one of {LEGS}")
+        return "stance_sole" if leg == "right" else "swing_sole"
+
+    def support_polygon(self, leg: str) -> Array:
+        """The flat sole foot_length x foot_width centred on the ankle [m] (both legs alike)."""
+        if leg not in LEGS:
+            raise InvalidInput(f"leg = {leg!r}, expected one of {LEGS}")
+        p = self.params if self.params is not None else THESIS_PARAMS
+        return rectangle(p.foot_length, p.foot_width)
+
+
+def _check_structure(model: pin.Model, source: str) -> None:
+    names = tuple(model.names[1:])
+    if names != JOINT_NAMES:
+        raise ModelLoadError(
+            f"{source}: joints are {names}, expected the thesis's seven joints "
+            f"{JOINT_NAMES} in that order"
+        )
+    if model.nq != 7 or model.nv != 7:
+        raise ModelLoadError(
+            f"{source}: configuration size nq={model.nq}, nv={model.nv}, expected 7 "
+            "revolute joints (no continuous or floating joints)"
+        )
+    for frame in ("torso_cog", "swing_sole", "stance_sole"):
+        if not model.existFrame(frame):
+            raise ModelLoadError(f"{source}: has no frame {frame!r}")
+
+
+def load_thesis_robot(
+    urdf: str | os.PathLike[str] | None = None,
+    params: BipedParams | None = None,
+) -> BipedRobot:
+    """Load the seven-joint biped into Pinocchio.
+
+    Args:
+        urdf: Path of a URDF file. When omitted, the robot is generated from
+            ``params`` (or, with neither given, the committed ``urdf/biped7.urdf``
+            of Table 2.1 is read).
+        params: Parameters to generate the URDF from. Not allowed together with
+            ``urdf``.
+
+    Returns:
+        The robot, with gravity g0 along -z and ``q0`` set to (4.15).
+
+    Raises:
+        ModelLoadError: The file is missing or malformed, or its joints are not
+            the thesis's q1..q7.
+    """
+    if urdf is not None and params is not None:
+        raise ModelLoadError("give either urdf or params, not both")
+    if params is not None and not isinstance(params, BipedParams):
+        raise InvalidParameter(f"params = {params!r}, expected a biped_pin.BipedParams")
+    known: BipedParams | None
+    if urdf is None and params is None:
+        # The committed file when the source tree is at hand (editable install),
+        # else the same robot generated from Table 2.1.
+        known = THESIS_PARAMS
+        if URDF_PATH.is_file():
+            urdf = URDF_PATH
+        else:
+            params = THESIS_PARAMS
+    else:
+        known = params
+    if urdf is not None:
+        path = Path(urdf)
+        source = str(path)
+        if not path.is_file():
+            raise ModelLoadError(f"URDF file {source!r} does not exist")
+        text = path.read_text(encoding="utf-8")
+    else:
+        source = "generated URDF"
+        text = urdf_string(params)
+    try:
+        model = pin.buildModelFromXML(text)
+        visual = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
+        collision = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.COLLISION)
+    except (RuntimeError, ValueError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ModelLoadError(f"{source}: not a valid URDF ({first})") from exc
+    _check_structure(model, source)
+    g0 = known.gravity if known is not None else THESIS_PARAMS.gravity
+    model.gravity.linear = np.array([0.0, 0.0, -g0])
+    robot = BipedRobot(model, collision, visual)
+    robot.params = known
+    robot.q0 = INITIAL_STATE.copy()
+    return robot

@@ -1,0 +1,261 @@
+"""The plant interface behind every walk, and its implementations.
+
+A plant takes the planned walk (one :class:`PlannedPhase` per phase of the
+state machine, the joint references the robot's IK provider solved) and a
+tracking law, simulates the robot, and returns a :class:`PlantRun`: what
+happened, sample by sample, in the world frame. The walk engine logs it the
+same way whatever the plant.
+
+- :class:`WeldedPlant` (``"welded"``): the thesis's model, the stance sole
+  welded to the floor; ABA + motors (4.14) + RK4 in each single support, the
+  change of base (2.39)-(2.40) between them (section 4.2).
+- :class:`ConstrainedPlant` (``"constrained"``): a floating-base robot, its
+  soles held by 6D contact constraints (Pinocchio's constrained dynamics).
+- :class:`IdealPlant` (``"ideal"``): perfect tracking of a floating-base plan,
+  the ZMP the motion demands (inverse dynamics).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.control.base import Controller
+from biped_pin.errors import InvalidParameter
+from biped_pin.kinematics.change_of_base import RIGHT_STANCE_AT_ORIGIN, swap_support
+from biped_pin.sim.motor import MotorBank
+from biped_pin.sim.welded import JointTrajectory, simulate_step
+
+Array = NDArray[np.float64]
+Progress = Callable[[int, int], None] | None
+
+
+@dataclass(frozen=True)
+class PlannedPhase:
+    """One phase of a planned walk.
+
+    Attributes:
+        state: Its state of Fig. 4.13.
+        phase: ``"ss-right"``, ``"ss-left"`` or ``"ds"``.
+        kind: ``"first"``, ``"middle"``, ``"final"`` (single supports) or ``"ds"``.
+        start: Its start time in the walk [s].
+        reference: Joint references, their times relative to ``start`` [s].
+        cog_ref: The planner's point per reference sample, in the base frame [m] (n, 3).
+    """
+
+    state: int
+    phase: str
+    kind: str
+    start: float
+    reference: JointTrajectory
+    cog_ref: Array
+
+
+@dataclass(frozen=True)
+class PlantRun:
+    """What a plant simulated, per sample (N), in the world frame where it applies.
+
+    Attributes:
+        time: [s]. step_index: the phase of each sample (index into the plan).
+        q, qd, q_ref: configurations, velocities and references in the robot's coordinates.
+        tau, voltage, current: actuated joints [N m, V, A]; NaN where there is no motor model.
+        ground_force: total ground force on the robot [N] (N, 3), world.
+        zmp: the ZMP on the floor [m] (N, 3), world.
+        lifted: where no ZMP exists (the ground would have to pull).
+        base_placement: world pose of the model's base (N, 4, 4).
+        mirrored: the model is the world's mirror image in y (N,).
+    """
+
+    time: Array
+    step_index: NDArray[np.int64]
+    q: Array
+    qd: Array
+    q_ref: Array
+    tau: Array
+    voltage: Array
+    current: Array
+    ground_force: Array
+    zmp: Array
+    lifted: NDArray[np.bool_]
+    base_placement: Array
+    mirrored: NDArray[np.bool_]
+
+
+class Plant(Protocol):
+    """A simulated robot that runs a planned walk under a tracking law."""
+
+    name: str
+    bases: tuple[str, ...]  # the base models it simulates
+
+    def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
+            motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
+        """Simulate the walk at control period ``dt`` [s]."""
+
+
+class WeldedPlant:
+    """The stance sole welded to the floor, the thesis's plant (see the module docstring)."""
+
+    name = "welded"
+    bases = ("welded",)
+
+    def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
+            motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
+        """Simulate each single support from where the last one ended, re-basing between them."""
+        if isinstance(controller, str):
+            raise InvalidParameter("the welded plant takes a Controller; the engine resolves names")
+        stance = RIGHT_STANCE_AT_ORIGIN
+        q, qd = biped.q0.copy(), np.zeros(7)
+        parts: list[dict[str, NDArray]] = []
+        for i, ph in enumerate(phases):
+            log = simulate_step(biped, ph.reference, controller, motors, q0=q, qd0=qd)
+            sl = slice(1, None) if i > 0 else slice(None)  # a phase's first sample repeats the last one's time
+            n = log.time[sl].size
+            T = stance.placement.homogeneous
+            zmp_model = np.column_stack([log.zmp[sl], np.zeros(n)])
+            R = stance.placement.rotation @ (np.diag([1.0, -1.0, 1.0]) if stance.mirrored else np.eye(3))
+            parts.append(dict(
+                time=log.time[sl] + ph.start, step_index=np.full(n, i), q=log.q[sl], qd=log.qd[sl],
+                q_ref=log.q_d[sl], tau=log.tau[sl], voltage=log.voltage[sl], current=log.current[sl],
+                ground_force=log.ground_force[sl] @ R.T, zmp=stance.to_world(zmp_model), lifted=log.lifted[sl],
+                base_placement=np.repeat(T[None], n, axis=0), mirrored=np.full(n, stance.mirrored),
+            ))
+            q, qd = log.q[-1], log.qd[-1]
+            if progress is not None:
+                progress(i + 1, len(phases))
+            if i < len(phases) - 1:
+                # Change of base (2.39)-(2.40): the same posture, the other foot as base;
+                # every pitch rate read from the other end of the chain.
+                q, stance = swap_support(biped, q, stance)
+                qd = -qd[::-1].copy()
+        return PlantRun(**{k: np.concatenate([p[k] for p in parts]) for k in parts[0]})
+
+
+class ConstrainedPlant:
+    """A floating base with its soles held by 6D contact constraints (see the module docstring).
+
+    Args:
+        kp, kv: Gains of the contact-consistent computed torque [1/s^2, 1/s].
+        rotors: Keep the SRDF's reflected rotor inertias.
+        baumgarte: (Kp, Kd) of the contact drift correction [1/s^2, 1/s].
+    """
+
+    name = "constrained"
+    bases = ("floating",)
+
+    def __init__(self, kp: float = 400.0, kv: float = 40.0, rotors: bool = True,
+                 baumgarte: tuple[float, float] = (100.0, 20.0)):
+        self.kp, self.kv, self.rotors, self.baumgarte = kp, kv, rotors, baumgarte
+
+    def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
+            motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
+        """Track the whole planned motion in closed loop (computed torque made contact-consistent)."""
+        from biped_pin.sim.constrained import simulate_biped
+
+        if controller not in ("ct", "computed torque"):
+            raise InvalidParameter(f"controller = {controller!r}: the constrained plant runs contact-consistent "
+                                   "computed torque only, expected 'ct'")
+        if motors is not None:
+            raise InvalidParameter(f"{biped.name}: no motor model (its robot files have no electrical constants)")
+        plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
+        plan_q = np.concatenate([ph.reference.q for ph in phases])
+        plan_v = np.concatenate([ph.reference.qd for ph in phases])
+        plan_a = np.concatenate([ph.reference.qdd for ph in phases])
+        which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
+        sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
+        sim = simulate_biped(biped, plan_time, plan_q, plan_v, plan_a, [sides[i] for i in which], kp=self.kp,
+                             kv=self.kv, dt=dt, rotors=self.rotors, baumgarte=self.baumgarte)
+        step = float(plan_time[1] - plan_time[0])
+        idx = np.minimum(((sim.time - plan_time[0]) / step + 1e-9).astype(int), plan_time.size - 1)
+        n = sim.time.size
+        nan = np.full(sim.tau.shape, np.nan)
+        if progress is not None:
+            progress(len(phases), len(phases))
+        return PlantRun(
+            time=sim.time, step_index=which[idx], q=sim.q, qd=sim.v, q_ref=sim.q_ref, tau=sim.tau,
+            voltage=nan, current=nan.copy(), ground_force=sim.force,
+            zmp=np.column_stack([sim.zmp, np.zeros(n)]), lifted=sim.force[:, 2] <= 0.0,
+            base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool),
+        )
+
+
+class IdealPlant:
+    """Perfect tracking of a floating-base plan: the log is the planned motion, its
+    ZMP and ground force what the motion demands of the ground (full floating-base
+    inverse dynamics, RNEA). No torques (the contact split is not determined).
+    """
+
+    name = "ideal"
+    bases = ("floating",)
+
+    def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
+            motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
+        """The plan itself, at its own sample period."""
+        import pinocchio as pin
+
+        time = np.concatenate([ph.start + ph.reference.time for ph in phases])
+        Q = np.concatenate([ph.reference.q for ph in phases])
+        V = np.concatenate([ph.reference.qd for ph in phases])
+        A = np.concatenate([ph.reference.qdd for ph in phases])
+        which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
+        m = biped.robot.model
+        d = m.createData()
+        n = time.size
+        force, zmp = np.empty((n, 3)), np.zeros((n, 3))
+        for i in range(n):
+            pin.rnea(m, d, Q[i], V[i], A[i])
+            # RNEA updates liMi but not oMi; the free flyer hangs from the world: liMi[1] is its placement.
+            f = d.liMi[1].act(d.f[1])  # the wrench the world must put on the robot, about the origin
+            force[i] = f.linear
+            if f.linear[2] > 0:
+                zmp[i, :2] = [-f.angular[1] / f.linear[2], f.angular[0] / f.linear[2]]
+        nan = np.full((n, m.nv - 6), np.nan)
+        if progress is not None:
+            progress(len(phases), len(phases))
+        return PlantRun(time=time, step_index=which, q=Q, qd=V, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
+                        current=nan.copy(), ground_force=force, zmp=zmp, lifted=force[:, 2] <= 0.0,
+                        base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))
+
+
+PLANTS: dict[str, Callable[[], Plant]] = {"welded": WeldedPlant, "constrained": ConstrainedPlant, "ideal": IdealPlant}  # type: ignore[dict-item]
+"""The plants by name; each plant says which base models it simulates."""
+
+
+def default_plant(base: str) -> str:
+    """The plant a robot of this base model walks in by default."""
+    return "welded" if base == "welded" else "constrained"
+
+
+def get_plant(plant: str | Plant, base: str) -> Plant:
+    """Resolve a plant name, and check that it simulates this base model.
+
+    Raises:
+        InvalidParameter: An unknown name, or a plant for another base model.
+    """
+    p = PLANTS[plant]() if isinstance(plant, str) and plant in PLANTS else plant
+    if isinstance(p, str):
+        raise InvalidParameter(f"plant = {plant!r}, expected one of {sorted(PLANTS)}")
+    if base not in p.bases:
+        raise InvalidParameter(f"plant {p.name!r} simulates {' or '.join(p.bases)} bases; this robot's base is {base!r}")
+    return p
+
+
+def world_points(points: Array, base_placement: Array, mirrored: NDArray[np.bool_]) -> Array:
+    """Points in the base frame (N, ..., 3) to the world, sample by sample [m]."""
+    P = np.asarray(points, dtype=float)
+    flip = np.where(np.asarray(mirrored)[:, None], -1.0, 1.0)
+    shape = (P.shape[0],) + (1,) * (P.ndim - 2) + (3,)
+    sign = np.ones((P.shape[0], 3))
+    sign[:, 1] = flip[:, 0]
+    Pm = P * sign.reshape(shape)
+    R, t = base_placement[:, :3, :3], base_placement[:, :3, 3]
+    if P.ndim == 2:
+        return np.einsum("nij,nj->ni", R, Pm) + t
+    return np.einsum("nij,nkj->nki", R, Pm) + t[:, None, :]
+
+
+__all__ = ["PLANTS", "ConstrainedPlant", "IdealPlant", "PlannedPhase", "Plant", "PlantRun", "WeldedPlant", "default_plant",
+           "get_plant", "world_points"]

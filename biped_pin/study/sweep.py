@@ -1,0 +1,371 @@
+"""Gait studies at scale: parameter sweeps of full simulated walks.
+
+A sample is a dict of named parameters; each runs one walk and yields one row
+of metrics. The work goes to any :class:`concurrent.futures.Executor`: the
+default is a process pool over all local cores (each worker process loads a
+robot once per distinct set of robot parameters and keeps it), and a Dask
+cluster is used through ``distributed.Client(address).get_executor()``. There
+is no scheduler here: the executor is the engine.
+
+Results do not depend on the executor: every walk is deterministic, so the
+same space gives the same table (all columns but ``wall_time_s``) serially,
+on a process pool and on Dask.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import itertools
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped_pin.errors import BipedError, InvalidParameter
+
+GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift")
+PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "length", "foot_inertia": "foot_inertia"}
+ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "thigh_mass": ("thigh", "mass"),
+              "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
+              "thigh_length": ("thigh", "length")}
+CONTROL_KEYS = ("controller", "omega", "omega_i")
+RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles")
+PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
+"""Every parameter a sample may set."""
+
+DEFAULTS: dict[str, Any] = {"n_steps": 2, "dt": 1e-3, "controller": "ct"}
+
+METRICS = ("completed", "reason", "min_zmp_margin_m", "min_support_margin_m", "peak_torque_Nm", "rms_torque_Nm",
+           "peak_voltage_V",           "peak_current_A", "energy_J", "rms_tracking_error_rad", "distance_m", "wall_time_s")
+"""Every metric a row holds (``metrics=`` picks a subset)."""
+
+
+def _check_value(name: str, value: Any) -> None:
+    if name == "controller":
+        if value not in ("ct", "pd", "pdg", "pid"):
+            raise InvalidParameter(f"parameter controller = {value!r}, expected one of 'ct', 'pd', 'pdg', 'pid'")
+        return
+    if name in ("poles", "observer_poles"):
+        if not (isinstance(value, (list, tuple)) and len(value) == 4 and all(isinstance(v, (int, float)) for v in value)):
+            raise InvalidParameter(f"parameter {name} = {value!r}, expected 4 numbers")
+        return
+    if name == "n_steps":
+        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+            raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number >= 1")
+        return
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value <= 0:
+        raise InvalidParameter(f"parameter {name} = {value!r}, expected a finite number > 0")
+
+
+def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
+           fixed: Mapping[str, Any] | None = None) -> list[dict[str, Any]]:
+    """The samples of a space: a grid (name -> values, their Cartesian product)
+    or an explicit list of samples; ``fixed`` values go into every sample.
+
+    Raises:
+        InvalidParameter: An unknown parameter, an empty range, a bad value,
+            before any walk runs.
+    """
+    fixed = dict(fixed or {})
+    if isinstance(space, Mapping):
+        for name, values in space.items():
+            if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
+                raise InvalidParameter(f"grid parameter {name!r} must list its values, got {values!r}")
+            if len(values) == 0:
+                raise InvalidParameter(f"grid parameter {name!r} has an empty range")
+        names = list(space)
+        samples = [dict(zip(names, combo)) for combo in itertools.product(*(space[n] for n in names))]
+    else:
+        samples = [dict(s) for s in space]
+    if not samples:
+        raise InvalidParameter("the space has no samples")
+    out = []
+    for s in samples:
+        full = {**DEFAULTS, **fixed, **s}
+        unknown = set(full) - PARAMETERS
+        if unknown:
+            raise InvalidParameter(f"unknown parameter(s) {sorted(unknown)}; expected some of {sorted(PARAMETERS)}")
+        for name, value in full.items():
+            _check_value(name, value)
+        out.append(full)
+    return out
+
+
+def sample_id(sample: Mapping[str, Any]) -> str:
+    """A stable identifier of a sample (its parameters, canonically serialised)."""
+    text = json.dumps({k: sample[k] for k in sorted(sample)}, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+# One robot per distinct robot-parameter set, kept for the life of the process
+# (a worker process loads the model once, not once per sample).
+_ROBOTS: dict[tuple, Any] = {}
+
+
+def _robot_for(sample: Mapping[str, Any]):
+    from biped_pin.robot.params import THESIS_PARAMS
+    from biped_pin.robot.registry import load_robot
+
+    key = tuple(sorted((k, sample[k]) for k in ROBOT_KEYS if k in sample))
+    if key not in _ROBOTS:
+        params = THESIS_PARAMS
+        for name, value in key:
+            link, field = ROBOT_KEYS[name]
+            params = replace(params, **{link: replace(getattr(params, link), **{field: float(value)})})
+        _ROBOTS[key] = load_robot() if not key else load_robot(params=params)
+    return _ROBOTS[key]
+
+
+def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
+    """Run one sample's walk and return its row: the parameters, ``sample_id``
+    and every metric. Never raises for a failing walk: the row says why.
+    """
+    from biped_pin.control.gains import OMEGA, OMEGA_I, thesis_controllers
+    from biped_pin.gait.engine import walk
+    from biped_pin.gait.params import WalkGait
+    from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
+
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"sample_id": sample_id(sample), **{k: (json.dumps(v) if isinstance(v, (list, tuple)) else v)
+                                                              for k, v in sample.items()}}
+    nan = float("nan")
+    row.update({m: nan for m in METRICS})
+    try:
+        robot = _robot_for(sample)
+        gait = WalkGait(**{k: float(sample[k]) for k in GAIT_KEYS if k in sample})
+        pend = SpringFootPendulum(**{PENDULUM_KEYS[k]: float(sample[k]) for k in PENDULUM_KEYS if k in sample})
+        law = thesis_controllers(robot, omega=float(sample.get("omega", OMEGA)),
+                                 omega_i=float(sample.get("omega_i", OMEGA_I)))[sample["controller"]]
+        with np.errstate(all="ignore"):
+            log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
+                       poles=tuple(sample.get("poles", THESIS_POLES)),
+                       observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)))
+        err = log.q - log.q_ref
+        dt = float(log.time[1] - log.time[0])
+        finite = bool(np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.tau)))
+        worst = float(np.nanmax(np.abs(err))) if finite else nan
+        row.update(
+            min_zmp_margin_m=float(np.min(log.sagittal_margin)) if finite else nan,
+            min_support_margin_m=float(np.min(log.zmp_margin)) if finite else nan,
+            peak_torque_Nm=float(np.max(np.abs(log.tau))) if finite else nan,
+            rms_torque_Nm=float(np.sqrt(np.mean(log.tau**2))) if finite else nan,
+            peak_voltage_V=float(np.max(np.abs(log.voltage))) if finite else nan,
+            peak_current_A=float(np.max(np.abs(log.current))) if finite else nan,
+            # Energy drawn from the supply: the integral of sum V i dt [J].
+            energy_J=float(np.sum(log.voltage * log.current) * dt) if finite else nan,
+            rms_tracking_error_rad=float(np.sqrt(np.mean(err**2))) if finite else nan,
+            distance_m=float(log.landmark("torso_point")[-1, 0] - log.landmark("torso_point")[0, 0]) if finite else nan,
+        )
+        if not finite or worst > 0.5:
+            row.update(completed=False, reason=f"diverged: tracking error {worst:.3g} rad")
+        elif row["min_zmp_margin_m"] < 0:
+            i = int(np.argmin(log.sagittal_margin))
+            row.update(completed=False, reason=f"zmp: left the sole by {-log.sagittal_margin[i] * 1e3:.1f} mm "
+                                                f"at t = {log.time[i]:.3f} s")
+        else:
+            row.update(completed=True, reason="")
+    except BipedError as exc:
+        row.update(completed=False, reason=f"{type(exc).__name__}: {exc}")
+    except (FloatingPointError, np.linalg.LinAlgError, RuntimeError) as exc:
+        row.update(completed=False, reason=f"diverged: {type(exc).__name__}: {exc}")
+    row["wall_time_s"] = time.perf_counter() - t0
+    return row
+
+
+def _read_store(path: Path) -> dict[str, dict[str, Any]]:
+    rows: dict[str, dict[str, Any]] = {}
+    if not path.exists():
+        return rows
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            line = line.strip()
+            if not line:
+                continue
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interruption: that sample runs again
+            rows[r["sample_id"]] = r
+    return rows
+
+
+def default_executor(workers: int | None = None) -> cf.Executor:
+    """A process pool over ``workers`` processes (all cores by default)."""
+    return cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+
+
+def sweep(
+    space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
+    metrics: Sequence[str] | None = None,
+    executor: cf.Executor | str | None = None,
+    progress: bool | Callable[[int, int], None] = True,
+    store: str | os.PathLike[str] | None = None,
+    fixed: Mapping[str, Any] | None = None,
+):
+    """Run every sample of ``space`` and return a pandas DataFrame, one row per sample.
+
+    Args:
+        space: A grid (name -> list of values) or a list of samples.
+        metrics: The metric columns to keep (default all of :data:`METRICS`).
+        executor: Any ``concurrent.futures.Executor`` (a Dask cluster through
+            ``distributed.Client(...).get_executor()``), ``"serial"`` for this
+            process, or None for a process pool over all cores.
+        progress: True for a tqdm bar on stderr, False for none, or a callable(done, total).
+        store: A JSON-lines file: every finished row is appended at once, and a
+            sweep given the same store skips the samples already in it (resume).
+        fixed: Values set in every sample.
+
+    Raises:
+        InvalidParameter: A bad space (before any walk runs).
+    """
+    import pandas as pd
+
+    samples = expand(space, fixed)
+    keep = list(METRICS) if metrics is None else list(metrics)
+    bad = set(keep) - set(METRICS)
+    if bad:
+        raise InvalidParameter(f"unknown metric(s) {sorted(bad)}; expected some of {list(METRICS)}")
+    ids = [sample_id(s) for s in samples]
+    path = Path(store) if store is not None else None
+    done = _read_store(path) if path is not None else {}
+    todo = [(i, s) for i, s in zip(ids, samples) if i not in done]
+    total = len(samples)
+
+    bar = None
+    if progress is True:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, initial=total - len(todo), desc="sweep", unit="walk")
+        report = lambda n, _t: bar.update(n - bar.n)  # noqa: E731
+    elif callable(progress):
+        report = progress
+    else:
+        report = lambda n, _t: None  # noqa: E731
+
+    fh = open(path, "a", encoding="utf-8") if path is not None else None
+    if fh is not None and path is not None and path.stat().st_size > 0:
+        with open(path, "rb") as check:
+            check.seek(-1, os.SEEK_END)
+            if check.read(1) != b"\n":
+                fh.write("\n")  # close a line an interruption cut, so the next row parses
+    own = executor is None
+    ex: cf.Executor | None = None if executor == "serial" else (default_executor() if own else executor)  # type: ignore[assignment]
+    computed = 0
+    try:
+        count = total - len(todo)
+        failure: BaseException | None = None
+
+        def record(row: dict[str, Any]) -> None:
+            nonlocal computed, count
+            done[row["sample_id"]] = row
+            computed += 1
+            count += 1
+            if fh is not None:
+                fh.write(json.dumps(row, default=float) + "\n")
+                fh.flush()
+            report(count, total)
+
+        if ex is None:
+            for _, s in todo:
+                record(run_sample(s))
+        else:
+            futures = [ex.submit(run_sample, s) for _, s in todo]
+            # Keep every finished row even if another task failed (a lost worker):
+            # the store then lets the sweep resume from there.
+            for f in cf.as_completed(futures):
+                exc = f.exception()
+                if exc is not None:
+                    failure = failure or exc
+                    continue
+                record(f.result())
+        if failure is not None:
+            raise failure
+    finally:
+        if fh is not None:
+            fh.close()
+        if own and ex is not None:
+            ex.shutdown(cancel_futures=True)
+        if bar is not None:
+            bar.close()
+    table = pd.DataFrame([done[i] for i in ids])
+    params = [c for c in table.columns if c not in METRICS and c != "sample_id"]
+    table = table[["sample_id", *params, *keep]]
+    table.attrs["computed"] = computed
+    return table
+
+
+def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
+    """Read a space from TOML: a ``[grid]`` table (name = [values]) or an array of
+    ``[[sample]]`` tables, and an optional ``[fixed]`` table.
+
+    Raises:
+        InvalidParameter: The file is missing, not TOML, or has neither grid nor samples.
+    """
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
+
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InvalidParameter(f"space file {str(p)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameter(f"space file {str(p)!r} is not valid TOML ({exc})") from None
+    fixed = dict(data.get("fixed", {}))
+    if "grid" in data and "sample" in data:
+        raise InvalidParameter(f"{p}: give either [grid] or [[sample]], not both")
+    if "grid" in data:
+        return dict(data["grid"]), fixed
+    if "sample" in data:
+        return list(data["sample"]), fixed
+    raise InvalidParameter(f"{p}: expected a [grid] table or [[sample]] tables")
+
+
+def plot_metric(table, metric: str, x: str, y: str, path: str | os.PathLike[str]) -> Path:
+    """A heat map of ``metric`` over parameters ``x`` and ``y`` (the mean over the
+    other parameters), written as PNG whole or not at all.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from biped_pin.plots.chapter3 import save
+
+    for name in (metric, x, y):
+        if name not in table.columns:
+            raise InvalidParameter(f"{name!r} is not a column of the results; expected one of {list(table.columns)}")
+    grid = table.pivot_table(index=y, columns=x, values=metric, aggfunc="mean")
+    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    mesh = ax.imshow(grid.values.astype(float), origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.columns])
+    ax.set_yticks(range(grid.shape[0]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.index])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    fig.colorbar(mesh, ax=ax, label=metric)
+    ax.set_title(f"{metric} over {x} and {y}")
+    return save(fig, path)
+
+
+def write_table(table, path: str | os.PathLike[str]) -> Path:
+    """Write the results as .parquet or .csv (by the suffix), whole or not at all."""
+    from biped_pin.io import atomic_path
+
+    p = Path(path)
+    if p.suffix not in (".parquet", ".csv"):
+        raise InvalidParameter(f"output {str(p)!r}: expected a .parquet or .csv file")
+    with atomic_path(p) as tmp:
+        if p.suffix == ".parquet":
+            table.to_parquet(tmp, index=False)
+        else:
+            table.to_csv(tmp, index=False)
+    return p

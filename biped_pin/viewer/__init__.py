@@ -1,0 +1,64 @@
+"""Browser 3D playback of any robot's walk with meshcat (Fig. 4.14). Nothing below the viewer imports it.
+
+The thesis robot (welded base, a mirrored model in left stance) is drawn part
+by part from its physical poses (:mod:`biped_pin.viewer.frames`); a
+floating-base robot with its own meshes through Pinocchio's MeshcatVisualizer
+(:mod:`biped_pin.viewer.meshes`). Both come from the same
+:class:`~biped_pin.gait.log.WalkLog`.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from biped_pin.gait.log import WalkLog
+from biped_pin.viewer.backend import MeshcatBackend, NullBackend, ViewerError, draw, write_whole
+from biped_pin.viewer.frames import Frames, walk_frames
+from biped_pin.viewer.meshes import draw_meshes
+
+__all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_replay", "serve", "walk_frames"]
+
+DEFAULT_FPS = 30.0  # [1/s] replay frame rate
+
+
+def _check(robot, log: WalkLog) -> None:
+    if log.robot != robot.name:
+        raise ViewerError(f"the log is of robot {log.robot!r}, not {robot.name!r}")
+
+
+def _draw(backend, robot, log: WalkLog, fps: float) -> None:
+    if robot.base == "welded":
+        draw(backend, walk_frames(robot, log, fps), fps)
+        return
+    steps = np.unique(log.step_index)
+    prints = {tuple(np.round(log.sole_placement[np.argmax(log.step_index == s), j, :2, 3], 6)): log.sole_placement[
+        np.argmax(log.step_index == s), j] for s in steps for j in range(2)}
+    draw_meshes(backend, robot.robot, log.time, log.q, markers={"com": log.com, "zmp": log.zmp},
+                footprints=np.array(list(prints.values())), foot_size=(robot.spec.foot_length, robot.spec.foot_width),
+                fps=fps)
+
+
+def export_replay(robot, log: WalkLog, path: str | os.PathLike[str], fps: float = DEFAULT_FPS) -> Path:
+    """Write a self-contained HTML replay of ``log`` (play/pause, time slider), whole or not at all."""
+    _check(robot, log)
+    with MeshcatBackend() as backend:
+        _draw(backend, robot, log, fps)
+        html = backend.static_html()
+    return write_whole(path, html)
+
+
+def serve(robot, log: WalkLog, fps: float = DEFAULT_FPS) -> MeshcatBackend:
+    """Start a live meshcat server on 127.0.0.1 with the walk loaded; returns the
+    backend (its ``url``; call ``close()`` or use it in a ``with`` block).
+    """
+    _check(robot, log)
+    backend = MeshcatBackend()
+    try:
+        _draw(backend, robot, log, fps)
+    except BaseException:
+        backend.close()
+        raise
+    return backend
