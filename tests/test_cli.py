@@ -136,3 +136,22 @@ def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path
 def test_walk_robot_that_cannot_is_refused_clearly(tmp_path, robot, words):
     out = run("walk", "--robot", robot, "--out", str(tmp_path / "o"))
     assert out.returncode == 2 and words in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+def test_sigterm_stops_the_view_server(tmp_path):
+    assert run("walk", "--steps", "1", "--out", str(tmp_path)).returncode == 0
+    proc = subprocess.Popen([*CLI, "view", str(tmp_path / "walk.npz")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    first = proc.stdout.readline()
+    assert "http://127.0.0.1:" in first
+    port = int(first.split("127.0.0.1:")[1].split("/")[0])
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143, err
+    time.sleep(0.3)
+    servers = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
+    assert "biped_pin.viewer.server" not in servers
+    import socket
+
+    with socket.socket() as s:  # nobody listens on the page's port any more
+        assert s.connect_ex(("127.0.0.1", port)) != 0

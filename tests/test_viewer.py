@@ -26,7 +26,7 @@ def log(robot):
 
 def meshcat_servers() -> int:
     out = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
-    return sum("meshcat.servers.zmqserver" in line for line in out.splitlines())
+    return sum("biped_pin.viewer.server" in line for line in out.splitlines())
 
 
 def test_physical_names():
@@ -181,3 +181,38 @@ def test_mesh_replay_of_another_robot_in_a_real_browser(tmp_path):
     names = {g.name for g in b.robot.visual_model.geometryObjects}
     assert names <= set(info["parts"])
     assert info["frames"] == int((wl.time[-1] - wl.time[0]) * 30 + 1e-9) + 1
+
+
+def _listening_addresses(port: int) -> set[str]:
+    """Local addresses (hex, as /proc/net/tcp* writes them) of the sockets listening on ``port``."""
+    found = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        try:
+            rows = open(table).read().splitlines()[1:]
+        except OSError:
+            continue
+        for row in rows:
+            local, state = row.split()[1], row.split()[3]
+            addr, p = local.rsplit(":", 1)
+            if state == "0A" and int(p, 16) == port:
+                found.add(addr)
+    return found
+
+
+def test_the_server_listens_on_loopback_only_and_stops():
+    import os
+    import re
+
+    from biped_pin.viewer.backend import MeshcatBackend
+
+    if not os.path.exists("/proc/net/tcp"):
+        pytest.skip("no /proc/net/tcp to read the listening sockets from")
+    backend = MeshcatBackend()
+    port = int(re.search(r":(\d+)/", backend.url).group(1))
+    try:
+        assert backend.url.startswith("http://127.0.0.1:")
+        # 127.0.0.1 in /proc/net/tcp's little-endian hex; nothing on 0.0.0.0 or [::].
+        assert _listening_addresses(port) == {"0100007F"}
+    finally:
+        backend.close()
+    assert _listening_addresses(port) == set()

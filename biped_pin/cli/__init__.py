@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from biped_pin import __version__
 from biped_pin.cli import info
-from biped_pin.cli.common import Parser, nonnegative_float, positive_float, positive_int
+from biped_pin.cli.common import Parser, Terminated, nonnegative_float, positive_float, positive_int
 from biped_pin.cli.study import sweep_verb
 from biped_pin.cli.walk import view_verb, walk_verb
 from biped_pin.errors import BipedError
@@ -46,6 +46,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("view", help="live browser playback of a saved walk log")
     p.add_argument("log", help="a walk.npz written by 'biped-pin walk'")
     p.add_argument("--seconds", type=positive_float, help="stop after this long [s] (default: until Ctrl-C)")
+    p.add_argument("--host", default="127.0.0.1",
+                   help="address to serve on (default 127.0.0.1, this machine only; 0.0.0.0 exposes it to the network)")
     p.set_defaults(func=view_verb)
 
     p = sub.add_parser("figures", help="regenerate the thesis figures of chapters 3 and 4")
@@ -81,10 +83,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--urdf", help="a URDF file instead of the built-in robot")
     p.set_defaults(func=info.summary)
     return parser
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled like Ctrl-C: the run unwinds and leaves no partial output."""
 
 
 def _on_sigterm(signum: int, frame: object) -> None:

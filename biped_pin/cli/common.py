@@ -10,6 +10,10 @@ import tempfile
 from pathlib import Path
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled like Ctrl-C: the run unwinds and leaves no partial output."""
+
+
 class Parser(argparse.ArgumentParser):
     """argparse with one-line errors: ``biped-pin: error: ...`` and exit code 2."""
 
@@ -109,5 +113,6 @@ def report(written: list[Path], replay: Path | None = None) -> None:
 
 
 
-__all__ = ["Parser", "Staging", "nonnegative_float", "number", "positive_float", "positive_int", "progress_bar",
+__all__ = ["Parser", "Staging", "Terminated", "nonnegative_float", "number", "positive_float", "positive_int",
+           "progress_bar",
            "report", "usage"]

@@ -6,7 +6,7 @@ import argparse
 import time
 from pathlib import Path
 
-from biped_pin.cli.common import Staging, progress_bar, report, usage
+from biped_pin.cli.common import Staging, Terminated, progress_bar, report, usage
 
 
 def walk_verb(args: argparse.Namespace) -> int:
@@ -68,7 +68,7 @@ def view_verb(args: argparse.Namespace) -> int:
 
     log = WalkLog.load(args.log)
     robot = load_robot(log.robot)
-    with serve(robot, log) as backend:
+    with serve(robot, log, host=args.host) as backend:
         print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
         try:
             if args.seconds is not None:
@@ -76,6 +76,8 @@ def view_verb(args: argparse.Namespace) -> int:
             else:
                 while True:
                     time.sleep(3600)
+        except Terminated:
+            raise  # SIGTERM: the server is stopped on the way out, exit 143
         except KeyboardInterrupt:
             pass
     print("server closed")

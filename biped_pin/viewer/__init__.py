@@ -50,12 +50,13 @@ def export_replay(robot, log: WalkLog, path: str | os.PathLike[str], fps: float 
     return write_whole(path, html)
 
 
-def serve(robot, log: WalkLog, fps: float = DEFAULT_FPS) -> MeshcatBackend:
-    """Start a live meshcat server on 127.0.0.1 with the walk loaded; returns the
-    backend (its ``url``; call ``close()`` or use it in a ``with`` block).
+def serve(robot, log: WalkLog, fps: float = DEFAULT_FPS, host: str = "127.0.0.1") -> MeshcatBackend:
+    """Start a live meshcat server with the walk loaded, its page on ``host`` only
+    (127.0.0.1: this machine); returns the backend (its ``url``; call ``close()``
+    or use it in a ``with`` block).
     """
     _check(robot, log)
-    backend = MeshcatBackend()
+    backend = MeshcatBackend(host)
     try:
         _draw(backend, robot, log, fps)
     except BaseException:

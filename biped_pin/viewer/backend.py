@@ -5,6 +5,8 @@ from __future__ import annotations
 import contextlib
 import io
 import os
+import subprocess
+import sys
 from pathlib import Path
 from typing import Protocol
 
@@ -64,7 +66,7 @@ class MeshcatBackend:
     :meth:`close` ends the server process, and so does leaving a ``with`` block.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, host: str = "127.0.0.1") -> None:
         try:
             import meshcat
             import meshcat.geometry as mg
@@ -72,16 +74,34 @@ class MeshcatBackend:
         except ImportError as exc:  # pragma: no cover - meshcat is a dependency
             raise ViewerError(f"meshcat is not installed ({exc})") from exc
         self._mg = mg
+        self._proc = subprocess.Popen([sys.executable, "-u", "-m", "biped_pin.viewer.server", "--host", host],
+                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
+            zmq_line = self._proc.stdout.readline().strip() if self._proc.stdout else ""
+            web_line = self._proc.stdout.readline().strip() if self._proc.stdout else ""
+            if not (zmq_line.startswith("zmq_url=") and web_line.startswith("web_url=")):
+                err = self._proc.stderr.read() if self._proc.poll() is not None and self._proc.stderr else ""
+                raise ViewerError(f"could not start the meshcat server on {host}: "
+                                  f"{(err.strip().splitlines() or ['no address printed'])[-1]}")
+            self._web_url = web_line.split("=", 1)[1]
             with contextlib.redirect_stdout(io.StringIO()):
-                self.vis = meshcat.Visualizer()
-        except Exception as exc:  # the server subprocess failed to start
-            raise ViewerError(f"could not start the meshcat server: {exc}") from exc
+                self.vis = meshcat.Visualizer(zmq_url=zmq_line.split("=", 1)[1])
+        except BaseException:
+            self._stop()
+            raise
+
+    def _stop(self) -> None:
+        if self._proc.poll() is None:
+            self._proc.kill()
+        self._proc.wait(timeout=10)
+        for stream in (self._proc.stdout, self._proc.stderr):
+            if stream is not None:
+                stream.close()
 
     @property
     def url(self) -> str:
         """The page's address, ``http://127.0.0.1:<port>/static/``."""
-        return str(self.vis.url())
+        return self._web_url
 
     def set_object(self, path, shape, size, rgba) -> None:
         mg = self._mg
@@ -121,12 +141,9 @@ class MeshcatBackend:
 
     def close(self) -> None:
         """Stop the server process (idempotent)."""
-        proc = getattr(self.vis.window, "server_proc", None)
-        if proc is not None and proc.poll() is None:
-            proc.kill()
-            proc.wait(timeout=10)
         with contextlib.suppress(Exception):
             self.vis.window.zmq_socket.close(linger=0)
+        self._stop()
 
     def __enter__(self) -> MeshcatBackend:
         return self
