@@ -2,19 +2,14 @@
 
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
 import pytest
 
 from biped_pin import urdf_string
-
-CLI = [sys.executable, "-m", "biped_pin"]
-
-
-def run(*args, **kw):
-    return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=300, **kw)
+from tests.helpers import CLI
+from tests.helpers import run_cli as run
 
 
 @pytest.mark.parametrize("verb", ["walk", "view", "figures", "urdf", "errata", "summary"])

@@ -13,6 +13,7 @@ from biped_pin.robot.dynamics import (
     mass_matrix,
     potential_energy,
 )
+from tests.helpers import directional_difference
 
 
 @pytest.fixture(params=["table", "generic"])
@@ -30,7 +31,7 @@ def test_mass_matrix_is_symmetric_positive_definite(rb, configs):
 def test_hdot_minus_2c_is_skew(rb, configs):
     h = 1e-6
     for q, qd in zip(*configs):
-        Hdot = (mass_matrix(rb, q + h * qd) - mass_matrix(rb, q - h * qd)) / (2 * h)
+        Hdot = directional_difference(lambda x: mass_matrix(rb, x), q, qd, h)
         N = Hdot - 2 * coriolis_matrix(rb, q, qd)  # Property A.1.2
         np.testing.assert_allclose(N + N.T, 0.0, atol=1e-7 * np.abs(Hdot).max() + 1e-9)
 
@@ -57,7 +58,7 @@ def test_aba_inverts_rnea(rb, configs):
 def test_gravity_is_gradient_of_potential(rb, configs):
     h = 1e-6
     for q in configs[0][:50]:
-        fd = np.array([(potential_energy(rb, q + h * e) - potential_energy(rb, q - h * e)) / (2 * h)
+        fd = np.array([directional_difference(lambda x: potential_energy(rb, x), q, e, h)
                        for e in np.eye(7)])
         np.testing.assert_allclose(gravity(rb, q), fd, atol=1e-7)  # (2.53)
 

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from biped_pin import SingularConfiguration, UnreachableTarget
 from biped_pin.kinematics.closed_form import WALKING, Branches, joint_rates, solve_ik, task_jacobian, task_position
 from biped_pin.kinematics.forward import cog_position, swing_foot_pose
+from tests.helpers import jacobian_by_differences
 
 ALL_BRANCHES = [Branches(t, s, w) for t in (1, -1) for s in (1, -1) for w in (1, -1)]
 
@@ -114,9 +115,9 @@ def test_task_jacobian_and_second_derivatives_by_finite_differences(robot):
     h = 1e-6
     for q in _random_configs(rng, 30, WALKING):
         J, H = task_jacobian(q)
-        fd = np.column_stack([(task_position(q + h * e) - task_position(q - h * e)) / (2 * h) for e in np.eye(7)])
+        fd = jacobian_by_differences(task_position, q, h)
         np.testing.assert_allclose(J, fd, atol=1e-9)
-        fdH = np.stack([(task_jacobian(q + h * e)[0] - task_jacobian(q - h * e)[0]) / (2 * h) for e in np.eye(7)], -1)
+        fdH = jacobian_by_differences(lambda x: task_jacobian(x)[0], q, h)
         np.testing.assert_allclose(H, fdH, atol=1e-8)
 
 

@@ -12,6 +12,7 @@ from biped_pin.kinematics.forward import (
     swing_foot_jacobian,
     swing_foot_pose,
 )
+from tests.helpers import jacobian_by_differences
 
 
 def s(q, idx):
@@ -74,7 +75,7 @@ def test_section_2_4_1_transforms_do_not_compose_to_2_5(configs):
 
 
 def _fd_jacobian(fun, q, h=1e-6):
-    return np.column_stack([(fun(q + h * e) - fun(q - h * e)) / (2 * h) for e in np.eye(7)])
+    return jacobian_by_differences(fun, q, h)
 
 
 def test_jacobians_by_finite_differences(robot, configs):

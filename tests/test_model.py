@@ -1,6 +1,5 @@
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -106,6 +105,8 @@ def test_write_urdf_is_whole_and_loadable(tmp_path, generic_params):
 
 
 def test_summary_command_runs():
-    out = subprocess.run([sys.executable, "-m", "biped_pin", "summary"], capture_output=True, text=True)
+    from tests.helpers import run_cli
+
+    out = run_cli("summary")
     assert out.returncode == 0, out.stderr
     assert "total mass 16.500 kg" in out.stdout

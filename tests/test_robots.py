@@ -236,3 +236,19 @@ def test_rotor_inertia_option_changes_the_torques():
     assert np.abs(with_rotors.tau - bare.tau).max() > 1e-3
     with pytest.raises(InvalidParameter, match="armature"):
         simulate_biped(b, *args, armature=np.ones(3))
+
+
+def test_pink_provider_gives_the_dls_plan_on_talos():
+    """Talos's legs with the stance sole, the swing sole, the CoM and the base
+    orientation as tasks are exactly determined: both IK providers must find the
+    same joints (each to its 1e-7 tolerance)."""
+    pytest.importorskip("pink")
+    from dataclasses import replace
+
+    from biped_pin.gait.engine import plan
+
+    b = load_biped("talos_legs")
+    ours, _ = plan(b, 1)
+    theirs, _ = plan(replace(b, ik="pink"), 1)
+    for a, c in zip(ours, theirs):
+        np.testing.assert_allclose(c.reference.q, a.reference.q, atol=1e-6)

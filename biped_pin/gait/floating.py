@@ -11,8 +11,9 @@ double-support phases that move the CoM across, as the field does:
   pendulum plan of section 3.4 on the robot's own pendulum, its y over the
   stance sole, the swing sole on the parabola (3.41).
 
-Every sample is solved by the numerical IK (stance soles all but constraints,
-the swing sole, the CoM and the base orientation as tasks).
+Every sample is solved by the robot's numerical IK provider (``robot.ik``: damped
+least squares or pink), the stance soles all but constraints, the swing sole,
+the CoM and the base orientation as tasks.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from numpy.typing import NDArray
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.params import WalkGait
 from biped_pin.gait.state_machine import STEP_STATES, SWAP_STATES, StepStateMachine
-from biped_pin.kinematics.numeric import Task, solve_numeric_ik
+from biped_pin.kinematics.numeric import Task, numeric_ik
 from biped_pin.kinematics.rates import motion_rates
 from biped_pin.planners import line, observer_gains, plan_cog_x, state_feedback_gains
 from biped_pin.planners.lipm import SpringFootPendulum
@@ -109,6 +110,7 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
             sole[swing] = end
             com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
 
+    solve = numeric_ik(getattr(b, "ik", "dls"))  # the robot's IK provider
     q = b.q0.copy()
     Q = np.empty((len(samples), m.nq))
     for n_, (_, ph, c, targets, _state, _i) in enumerate(samples):
@@ -118,7 +120,7 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
         tasks.append(Task("com", c, name="centre of mass"))
         tasks.append(Task("frame", pin.SE3.Identity(), base_frame, mask=(False, False, False, True, True, True),
                           name="base orientation", weight=10.0))
-        q, _ = solve_numeric_ik(b.robot, tasks, q, tol=1e-7)
+        q, _ = solve(b.robot, tasks, q, tol=1e-7)
         Q[n_] = q
     V, A = motion_rates(m, Q, dt)  # of the solved motion, across the phases
     time = np.array([x[0] for x in samples])

@@ -61,6 +61,17 @@ def _task_error_and_jacobian(robot: pin.RobotWrapper, q: Array, task: Task) -> t
     return err[sel], J[sel]
 
 
+def task_errors(robot: pin.RobotWrapper, q: Array, tasks: Sequence[Task]) -> list[tuple[float, str]]:
+    """(largest |error| [m or rad], name) of each task at configuration q."""
+    pin.computeJointJacobians(robot.model, robot.data, q)
+    pin.updateFramePlacements(robot.model, robot.data)
+    out = []
+    for t in tasks:
+        e, _ = _task_error_and_jacobian(robot, q, t)
+        out.append((float(np.abs(e).max()) if e.size else 0.0, t.name or t.frame or t.kind))
+    return out
+
+
 def solve_numeric_ik(robot: pin.RobotWrapper, tasks: Sequence[Task], q_init: Array, tol: float = 1e-9,
                      max_iter: int = 200, damping: float = 1e-10) -> tuple[Array, int]:
     """Damped least squares on stacked tasks, the joint limits enforced by projection.
@@ -144,4 +155,18 @@ def thesis_tasks(cog: Array, torso_pitch: float, foot_xz: Array, foot_pitch: flo
 
 
 
-__all__ = ["Task", "single_support_tasks", "solve_numeric_ik", "thesis_tasks"]
+def numeric_ik(name: str):
+    """The numerical IK provider ``name``: ``"dls"`` (:func:`solve_numeric_ik`, the
+    default) or ``"pink"`` (:func:`biped_pin.kinematics.pink_ik.solve_pink_ik`).
+    Both take (robot, tasks, q_init, tol=...) and return (q, iterations).
+    """
+    if name == "dls":
+        return solve_numeric_ik
+    if name == "pink":
+        from biped_pin.kinematics.pink_ik import solve_pink_ik
+
+        return solve_pink_ik
+    raise InvalidInput(f"ik = {name!r}, expected 'dls' or 'pink'")
+
+
+__all__ = ["Task", "numeric_ik", "single_support_tasks", "solve_numeric_ik", "task_errors", "thesis_tasks"]

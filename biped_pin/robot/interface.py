@@ -70,6 +70,7 @@ class Biped(Protocol):
 
     spec: BipedSpec
     q0: Array
+    ik: str  # the IK provider: "closed_form" (the thesis robot), "dls" or "pink"
 
     @property
     def name(self) -> str:

@@ -53,14 +53,17 @@ STANDING = {
 
 @dataclass
 class FloatingBiped:
-    """A loaded floating-base biped: the Pinocchio robot, its spec, its standing posture ``q0``
-    and its soles' support polygons (sole frame, (K, 2) CCW [m], right then left).
+    """A loaded floating-base biped: the Pinocchio robot, its spec, its standing posture ``q0``,
+    its soles' support polygons (sole frame, (K, 2) CCW [m], right then left), and its IK
+    provider ``ik``: ``"dls"`` (damped least squares, the default) or ``"pink"``
+    (docs/robots.md measures both).
     """
 
     robot: pin.RobotWrapper
     spec: BipedSpec
     q0: Array = field(default_factory=lambda: np.zeros(0))
     polygons: tuple[Array, Array] = field(default_factory=lambda: (np.zeros((0, 2)), np.zeros((0, 2))))
+    ik: str = "dls"
 
     @property
     def name(self) -> str:

@@ -50,6 +50,9 @@ class BipedRobot(pin.RobotWrapper):
                      floating=False, foot_note="the sole length chosen in biped_pin.planners.gait.FOOT_LENGTH "
                                                "(the thesis gives none), centred on the ankle")
 
+    ik = "closed_form"
+    """The IK provider: the closed form (2.8)-(2.38) with its rates."""
+
     @property
     def name(self) -> str:
         """Registry name: ``"thesis"``."""

@@ -1,0 +1,27 @@
+"""Helpers shared by the tests: central differences, the command-line runner."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from collections.abc import Callable
+
+import numpy as np
+
+CLI = [sys.executable, "-m", "biped_pin"]
+
+
+def run_cli(*args: str, timeout: float = 300, **kw) -> subprocess.CompletedProcess:
+    """Run ``biped-pin ARGS`` in a fresh interpreter; stdout and stderr captured as text."""
+    return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def directional_difference(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, direction: np.ndarray,
+                           h: float = 1e-6) -> np.ndarray:
+    """(f(x + h d) - f(x - h d)) / 2h: the derivative of f along d, O(h^2)."""
+    return (np.asarray(f(x + h * direction)) - np.asarray(f(x - h * direction))) / (2 * h)
+
+
+def jacobian_by_differences(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float = 1e-6) -> np.ndarray:
+    """The Jacobian of f at x by central differences, one column (last axis) per coordinate of x."""
+    return np.stack([directional_difference(f, x, e, h) for e in np.eye(len(x))], axis=-1)
