@@ -19,8 +19,9 @@ def test_help_on_every_verb(verb):
 
 
 def test_walk_writes_every_output(tmp_path):
-    out = run("walk", "--steps", "1", "--controller", "pdg", "--out", str(tmp_path))
+    out = run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
+    assert out.stdout.strip().splitlines()[-1] == "verdict: walks"
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png", "walk_reaction_torque.png"]
@@ -86,8 +87,28 @@ def test_errata_verb():
     assert out.returncode == 0 and "h(1,2)" in out.stdout and "c_211" in out.stdout
 
 
+def test_a_walk_that_tips_exits_1_with_its_verdict_and_keeps_its_log(tmp_path):
+    """Judged in the sole's polygon, the thesis robot tips sideways at once (its CoM
+    between the feet in single support): the log is written, the verdict says so."""
+    out = run("walk", "--steps", "1", "--out", str(tmp_path))
+    assert out.returncode == 1
+    assert out.stdout.strip().splitlines()[-1].startswith("verdict: tips (right sole, inner edge")
+    from biped_pin import WalkLog
+
+    log = WalkLog.load(tmp_path / "walk.npz")
+    assert log.verdict == "tips" and log.verdict_time == 0.0 and "inner edge" in log.verdict_detail
+
+
+def test_a_diverging_walk_is_reported_diverged(tmp_path):
+    """--dt 0.005: the digital law at 200 Hz cannot hold the chain; the tracking
+    error runs away (judged sagittally, so that tipping sideways does not come first)."""
+    out = run("walk", "--steps", "1", "--dt", "0.005", "--judge", "sagittal", "--out", str(tmp_path))
+    assert out.returncode == 1
+    assert out.stdout.strip().splitlines()[-1].startswith("verdict: diverged (tracking error")
+
+
 def test_view_serves_a_saved_log_and_closes(tmp_path):
-    assert run("walk", "--steps", "1", "--out", str(tmp_path)).returncode == 0
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
     out = run("view", str(tmp_path / "walk.npz"), "--seconds", "1")
     assert out.returncode == 0, out.stderr
     assert "http://127.0.0.1:" in out.stdout and "server closed" in out.stdout
@@ -134,7 +155,7 @@ def test_walk_robot_that_cannot_is_refused_clearly(tmp_path, robot, words):
 
 
 def test_sigterm_stops_the_view_server(tmp_path):
-    assert run("walk", "--steps", "1", "--out", str(tmp_path)).returncode == 0
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
     proc = subprocess.Popen([*CLI, "view", str(tmp_path / "walk.npz")], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     first = proc.stdout.readline()

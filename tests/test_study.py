@@ -11,7 +11,7 @@ from biped_pin import InvalidParameter
 from biped_pin.study.sweep import METRICS, expand, load_space, sample_id, sweep
 
 SPACE = {"stride": [0.2, 0.3], "controller": ["ct", "pd"]}
-FIXED = {"n_steps": 1}
+FIXED = {"n_steps": 1, "judge": "sagittal"}  # the thesis's planar criterion; 3-D below
 
 
 def _same(a, b):
@@ -28,7 +28,9 @@ def serial():
 def test_rows_and_metrics(serial):
     assert len(serial) == 4 and serial.attrs["computed"] == 4
     assert set(METRICS) <= set(serial.columns)
-    assert serial["completed"].all()
+    # PD's swing sole dips 2 mm into the floor at lift-off (docs/contact.md): it scuffs.
+    assert list(serial["verdict"]) == ["walks", "scuffs", "walks", "scuffs"]
+    assert list(serial["completed"]) == [True, False, True, False]
     # A longer stride walks farther: 1 step advances stride / 2 (to the tracking
     # error: sub-millimetre for computed torque, about 7 mm for PD's (2.74) offset).
     for _, row in serial.iterrows():
@@ -55,9 +57,17 @@ def test_failing_samples_are_rows_with_reasons():
     table = sweep([{"stride": 0.9}, {"stride": 0.3, "omega": 1.0, "controller": "pd"}, {"stride": 0.3}],
                   executor="serial", progress=False, fixed=FIXED)
     assert list(table["completed"]) == [False, False, True]
-    assert "reach" in table["reason"][0]
-    assert table["reason"][1].startswith(("zmp", "diverged"))
-    assert table["reason"][2] == ""
+    assert "reach" in table["reason"][0] and table["verdict"][0] == "unreachable"
+    assert table["verdict"][1] in ("tips", "diverged", "scuffs") and table["reason"][1].startswith(table["verdict"][1])
+    assert table["reason"][2] == "" and table["verdict"][2] == "walks"
+
+
+def test_judged_in_3d_the_thesis_walk_tips_sideways():
+    """Laterally the thesis robot's ZMP is off its sole in single support (docs/errata.md):
+    judged in the sole's polygon, the row says so, with the sole and the edge."""
+    table = sweep([{"stride": 0.3}], executor="serial", progress=False, fixed={"n_steps": 1})
+    assert table["verdict"][0] == "tips" and not table["completed"][0]
+    assert "right sole, inner edge" in table["reason"][0] and table["verdict_time_s"][0] == 0.0
 
 
 class _Interrupting(cf.Executor):
@@ -109,9 +119,9 @@ def test_sample_id_is_stable():
 
 def test_toml_space_and_cli(tmp_path):
     space = tmp_path / "space.toml"
-    space.write_text('[grid]\nstride = [0.2, 0.3]\napex_height = [0.03, 0.04]\n[fixed]\nn_steps = 1\n')
+    space.write_text('[grid]\nstride = [0.2, 0.3]\napex_height = [0.03, 0.04]\n[fixed]\nn_steps = 1\njudge = "sagittal"\n')
     grid, fixed = load_space(space)
-    assert grid == {"stride": [0.2, 0.3], "apex_height": [0.03, 0.04]} and fixed == {"n_steps": 1}
+    assert grid == {"stride": [0.2, 0.3], "apex_height": [0.03, 0.04]} and fixed == {"n_steps": 1, "judge": "sagittal"}
     out = tmp_path / "results.csv"
     cmd = [sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out),
            "--plot", "energy_J", "--x", "stride", "--y", "apex_height"]

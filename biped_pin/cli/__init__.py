@@ -1,7 +1,8 @@
 """The ``biped-pin`` command line. Library code does not print; this module does.
 
-Exit codes: 0 success, 1 a run failed on its own terms (a typed biped-pin
-error), 2 bad usage or a bad value (one line on stderr naming the argument),
+Exit codes: 0 success (a walk: its verdict is ``walks``), 1 a run failed on its
+own terms (a typed biped-pin error, or a walk whose verdict is not ``walks``:
+its log is still written), 2 bad usage or a bad value (one line on stderr naming the argument),
 130 interrupted (SIGINT), 143 terminated (SIGTERM); neither leaves output files.
 """
 
@@ -41,6 +42,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="torso-point lateral travel [m] (default 0.04)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--robot", default="thesis", help="robot to walk (default thesis; see 'biped-pin robots')")
+    p.add_argument("--plant", default=None,
+                   choices=["welded", "constrained", "ideal", "contact-planar", "contact-3d"],
+                   help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
+                        "default), ideal, contact-planar, contact-3d (MuJoCo)")
+    p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
+    p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
+                   help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "
+                        "planar criterion)")
     p.set_defaults(func=walk_verb)
 
     p = sub.add_parser("view", help="live browser playback of a saved walk log")

@@ -16,6 +16,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     from biped_pin.gait.engine import default_gait, walk
     from biped_pin.gait.params import steps_for_distance
     from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
+    from biped_pin.gait.verdict import Criteria
     from biped_pin.plots.walk import walk_figures
     from biped_pin.robot.registry import REGISTRY, load_robot
     from biped_pin.viewer import export_replay
@@ -46,7 +47,8 @@ def walk_verb(args: argparse.Namespace) -> int:
     out = Path(args.out)
     stage = Staging(out)
     with stage as folder:
-        log = walk(robot, n, gait, controller=controller, dt=args.dt, progress=progress_bar(phases, "walking"))
+        log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
+                   criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"))
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
@@ -57,7 +59,8 @@ def walk_verb(args: argparse.Namespace) -> int:
           f"({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
           f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
     report(stage.written, out / "replay.html")
-    return 0
+    print(f"verdict: {log.verdict_line()}")
+    return 0 if log.walks else 1
 
 
 def view_verb(args: argparse.Namespace) -> int:

@@ -22,6 +22,7 @@ from biped_pin.gait.log import WalkLog
 from biped_pin.gait.params import FLOATING_GAIT, WalkGait, steps_for_distance
 from biped_pin.gait.record import build_log
 from biped_pin.gait.state_machine import StepStateMachine
+from biped_pin.gait.verdict import Criteria
 from biped_pin.gait.welded import plan_welded
 from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 from biped_pin.robot.interface import Biped
@@ -56,6 +57,7 @@ def walk(
     observer_poles: Sequence[float] = THESIS_OBSERVER_POLES,
     progress: Callable[[int, int], None] | None = None,
     max_steps: int = MAX_STEPS,
+    criteria: Criteria | None = None,
 ) -> WalkLog:
     """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
 
@@ -79,6 +81,12 @@ def walk(
         observer_poles: Its observer's poles [1/s] (twice (3.28) by default).
         progress: Optional callable(done_phases, total_phases).
         max_steps: The largest ``n_steps`` accepted (memory grows with it).
+        criteria: The verdict's thresholds and the floor's friction
+            (:class:`~biped_pin.gait.verdict.Criteria`; the defaults when omitted).
+
+    Returns:
+        The log, with its physical verdict (``log.verdict``: ``"walks"`` or the
+        first failure). A walk that fails is still returned whole.
 
     Raises:
         InvalidParameter: A bad n_steps, gait, controller or plant.
@@ -96,7 +104,8 @@ def walk(
     g = default_gait(robot) if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
-    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base)
+    crit = Criteria() if criteria is None else criteria
+    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction)
     law: Controller | str = controller
     if robot.base == "welded":
         law = _thesis_law(robot, controller, motors)
@@ -111,7 +120,7 @@ def walk(
     phases, transitions = plan(robot, n_steps, g, dt=plan_dt, pendulum=pendulum,
                                poles=poles, observer_poles=observer_poles)
     run = p.run(robot, phases, law, motors, dt, progress)
-    return build_log(robot, phases, run, name, p.name, transitions)
+    return build_log(robot, phases, run, name, p.name, transitions, crit, getattr(p, "contact", False))
 
 
 def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float | None = None,

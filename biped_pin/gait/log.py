@@ -15,7 +15,7 @@ from biped_pin.io import atomic_path
 
 Array = NDArray[np.float64]
 
-_TEXT = ("robot", "controller", "plant")
+_TEXT = ("robot", "controller", "plant", "verdict", "verdict_detail")
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,8 @@ class WalkLog:
             thesis robot with its left leg in support), (N,).
         sole_placement: World poses of the right and left soles (N, 2, 4, 4).
         ground_force: Total ground force on the robot, world [N], (N, 3).
+        sole_force: The ground force on each sole, right then left, world [N], (N, 2, 3)
+            (NaN where the plant cannot split it).
         zmp: The ZMP on the floor, world [m], (N, 3).
         zmp_margin: Signed distance of the ZMP inside the real support polygon
             (the stance sole's, or the hull of both in double support) [m], (N,).
@@ -59,6 +61,12 @@ class WalkLog:
         landmark_names: Names of the ``landmarks`` columns.
         landmarks: World positions of joints, soles and the torso point [m], (N, L, 3).
         transitions: (time [s], from, to) of the state machine, (T, 3).
+        friction_needed: |F_t| / F_z of the stance sole (the total in double
+            support) [-], (N,); inf where F_z <= 0.
+        verdict: Does it walk: ``"walks"`` or the first failure's kind
+            (:mod:`biped_pin.gait.verdict`).
+        verdict_time: When it failed [s] (NaN when it walks).
+        verdict_detail: What failed (which sole, which edge, by how much).
     """
 
     robot: str
@@ -78,6 +86,7 @@ class WalkLog:
     mirrored: NDArray[np.bool_]
     sole_placement: Array
     ground_force: Array
+    sole_force: Array
     zmp: Array
     zmp_margin: Array
     sagittal_margin: Array
@@ -88,13 +97,17 @@ class WalkLog:
     landmark_names: NDArray[np.str_]
     landmarks: Array
     transitions: Array
+    friction_needed: Array
+    verdict: str
+    verdict_time: float
+    verdict_detail: str
 
     def __post_init__(self) -> None:
         n = np.shape(self.time)[0] if np.ndim(self.time) == 1 else -1
         if n < 2:
             raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 2")
         for f in fields(self):
-            if f.name in _TEXT or f.name in ("time", "landmark_names", "transitions"):
+            if f.name in _TEXT or f.name in ("time", "landmark_names", "transitions", "verdict_time"):
                 continue
             v = getattr(self, f.name)
             if np.shape(v)[:1] != (n,):
@@ -102,6 +115,15 @@ class WalkLog:
         if np.shape(self.landmarks)[1:2] != (len(self.landmark_names),):
             raise InvalidInput(f"landmarks has shape {np.shape(self.landmarks)}, expected "
                                f"{len(self.landmark_names)} columns, one per landmark name")
+
+    @property
+    def walks(self) -> bool:
+        """True when the verdict is ``walks``."""
+        return self.verdict == "walks"
+
+    def verdict_line(self) -> str:
+        """``walks``, or ``tips (left sole, outer edge, ...) at t = 0.410 s``."""
+        return "walks" if self.walks else f"{self.verdict} ({self.verdict_detail}) at t = {self.verdict_time:.3f} s"
 
     def landmark(self, name: str) -> Array:
         """World trajectory of one landmark (``"torso_point"``, ``"left_sole"``, ...) [m], (N, 3)."""
@@ -154,6 +176,7 @@ class WalkLog:
             raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
         for k in _TEXT:
             kw[k] = str(kw[k])
+        kw["verdict_time"] = float(kw["verdict_time"])
         try:
             return cls(**kw)
         except InvalidInput as exc:

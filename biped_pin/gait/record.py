@@ -9,12 +9,14 @@ support, the hull of both soles in double support), from the robot interface.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
 from biped_pin.gait.log import WalkLog
+from biped_pin.gait.verdict import Criteria, friction_needed, judge
 from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, Stance, landmarks
 from biped_pin.kinematics.forward import com_position
 from biped_pin.robot.interface import LEGS
@@ -61,34 +63,43 @@ def _floating_kinematics(biped, run: PlantRun) -> tuple[Array, Array, Array, lis
     return com, soles, lms, names
 
 
-def support_margins(biped, phase: NDArray[np.str_], zmp: Array, soles: Array,
-                    lifted: NDArray[np.bool_]) -> tuple[Array, Array, Array]:
+def support_margins(biped, phase: NDArray[np.str_], zmp: Array, soles: Array, lifted: NDArray[np.bool_],
+                    sole_force: Array | None = None) -> tuple[Array, Array, Array]:
     """(polygon, sagittal, lateral) margins of the ZMP [m] per sample; -inf where lifted.
 
-    Single support: in the stance sole's frame against its support polygon.
-    Double support: on the floor against the hull of both soles' polygons.
+    The support polygon is that of the soles in contact: those whose normal force
+    the plant reports positive (``sole_force``), else the phase's (the stance sole
+    in single support, both in double support). One sole: in its own frame against
+    its polygon. Two: on the floor against the hull of both.
     """
     n = zmp.shape[0]
-    out = np.empty((3, n))
+    out = np.full((3, n), -np.inf)
     polys = {leg: biped.support_polygon(leg) for leg in LEGS}
     for k in range(n):
         ph = str(phase[k])
-        if ph == "ds":
+        legs = list(LEGS) if ph == "ds" else [ph[3:]]
+        if sole_force is not None and np.all(np.isfinite(sole_force[k, :, 2])):
+            legs = [leg for j, leg in enumerate(LEGS) if sole_force[k, j, 2] > CONTACT_FORCE]
+        if not legs or lifted[k]:
+            continue  # no ZMP exists: never a good margin
+        if len(legs) == 2:
             hull = convex_hull(np.vstack([place(polys[leg], soles[k, j]) for j, leg in enumerate(LEGS)]))
             p = zmp[k, :2]
         else:
-            leg = ph[3:]
-            hull = polys[leg]
-            p = to_sole_frame(zmp[k], soles[k, LEGS.index(leg)])
+            hull = polys[legs[0]]
+            p = to_sole_frame(zmp[k], soles[k, LEGS.index(legs[0])])
         out[0, k] = polygon_margin(p, hull)
         out[1, k], out[2, k] = directional_margins(p, hull)
-    out[:, np.asarray(lifted, dtype=bool)] = -np.inf  # no ZMP exists: never a good margin
     return out[0], out[1], out[2]
 
 
+CONTACT_FORCE = 1e-6  # [N] a sole pressing the floor harder than this is in contact
+
+
 def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: str, plant: str,
-              transitions: Sequence[tuple[float, int, int]]) -> WalkLog:
-    """The walk's log from the plan and the plant's run."""
+              transitions: Sequence[tuple[float, int, int]], criteria: Criteria | None = None,
+              contact: bool = False) -> WalkLog:
+    """The walk's log from the plan and the plant's run, with its verdict."""
     if biped.base == "welded":
         com, soles, lms, names = _welded_kinematics(biped, run)
     else:
@@ -104,15 +115,20 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
         t = run.time[sel] - ph.start
         cog_base[sel] = np.column_stack([np.interp(t, ph.reference.time, ph.cog_ref[:, j]) for j in range(3)])
     cog_ref = world_points(cog_base, run.base_placement, run.mirrored)
-    zm, sm, lm = support_margins(biped, phase, run.zmp, soles, run.lifted)
-    return WalkLog(
+    zm, sm, lm = support_margins(biped, phase, run.zmp, soles, run.lifted, run.sole_force)
+    provisional = WalkLog(
         robot=biped.name, controller=controller, plant=plant, time=run.time, q=run.q, qd=run.qd, q_ref=run.q_ref,
         tau=run.tau, voltage=run.voltage, current=run.current, phase=phase, state=state,
         step_index=idx.astype(np.int64), base_placement=run.base_placement, mirrored=run.mirrored,
-        sole_placement=soles, ground_force=run.ground_force, zmp=run.zmp, zmp_margin=zm, sagittal_margin=sm,
+        sole_placement=soles, ground_force=run.ground_force, sole_force=run.sole_force, zmp=run.zmp,
+        zmp_margin=zm, sagittal_margin=sm,
         lateral_margin=lm, lifted=run.lifted, com=com, cog_ref=cog_ref, landmark_names=np.array(names),
         landmarks=lms, transitions=np.array(transitions, dtype=float).reshape(-1, 3),
+        friction_needed=friction_needed(phase, run.sole_force, run.ground_force),
+        verdict="", verdict_time=float("nan"), verdict_detail="",
     )
+    v = judge(provisional, Criteria() if criteria is None else criteria, contact)
+    return replace(provisional, verdict=v.kind, verdict_time=v.time, verdict_detail=v.detail)
 
 
-__all__ = ["build_log", "support_margins"]
+__all__ = ["CONTACT_FORCE", "build_log", "support_margins"]

@@ -39,6 +39,7 @@ class ConstrainedRun:
         time: [s] (N,). q: configurations (N, nq); v: velocities (N, nv). q_ref: references (N, nq).
         tau: actuated joint torques [N m] (N, nv - 6).
         force: total contact force on the robot, world [N] (N, 3).
+        sole_force: the contact force on each sole, right then left, world [N] (N, 2, 3).
         zmp: ZMP of the contact wrenches on the floor [m] (N, 2).
         error: max |q - q_ref| over the joints and the base [rad or m] (N,).
     """
@@ -49,6 +50,7 @@ class ConstrainedRun:
     q_ref: Array
     tau: Array
     force: Array
+    sole_force: Array
     zmp: Array
     error: Array
 
@@ -130,6 +132,7 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     out_q, out_r = np.empty((N, m.nq)), np.empty((N, m.nq))
     out_tau, out_f, out_zmp = np.empty((N, n_act)), np.empty((N, 3)), np.empty((N, 2))
     out_v, err = np.empty((N, m.nv)), np.empty(N)
+    out_soles = np.zeros((N, 2, 3))
     q, v = plan_q[0].copy(), np.zeros(m.nv)
     active: tuple[str, ...] | None = None
     models = datas = None
@@ -153,10 +156,11 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
             P = d.oMf[fid[side]]
             w = P.act(pin.Force(lam[:3], lam[3:]))
             F, Mo = F + w.linear, Mo + w.angular
+            out_soles[k, 0 if side == "right" else 1] = w.linear
         out_q[k], out_v[k], out_r[k], out_tau[k], out_f[k] = q, v, qr, tau, F
         # No ZMP where the ground would have to pull (Fz <= 0): the plant marks it lifted.
         out_zmp[k] = [-Mo[1] / F[2], Mo[0] / F[2]] if F[2] > 0 else [0.0, 0.0]
         err[k] = float(np.abs(pin.difference(m, q, qr)).max())
         v = v + dt * a
         q = pin.integrate(m, q, v * dt)
-    return ConstrainedRun(times, out_q, out_v, out_r, out_tau, out_f, out_zmp, err)
+    return ConstrainedRun(times, out_q, out_v, out_r, out_tau, out_f, out_soles, out_zmp, err)

@@ -64,6 +64,8 @@ class PlantRun:
         q, qd, q_ref: configurations, velocities and references in the robot's coordinates.
         tau, voltage, current: actuated joints [N m, V, A]; NaN where there is no motor model.
         ground_force: total ground force on the robot [N] (N, 3), world.
+        sole_force: the ground force on each sole, right then left [N] (N, 2, 3), world
+            (NaN where the plant cannot split it).
         zmp: the ZMP on the floor [m] (N, 3), world.
         lifted: where no ZMP exists (the ground would have to pull).
         base_placement: world pose of the model's base (N, 4, 4).
@@ -79,6 +81,7 @@ class PlantRun:
     voltage: Array
     current: Array
     ground_force: Array
+    sole_force: Array
     zmp: Array
     lifted: NDArray[np.bool_]
     base_placement: Array
@@ -117,10 +120,13 @@ class WeldedPlant:
             T = stance.placement.homogeneous
             zmp_model = np.column_stack([log.zmp[sl], np.zeros(n)])
             R = stance.placement.rotation @ (np.diag([1.0, -1.0, 1.0]) if stance.mirrored else np.eye(3))
+            force = log.ground_force[sl] @ R.T
+            soles = np.zeros((n, 2, 3))
+            soles[:, 1 if stance.mirrored else 0] = force  # the welded stance sole carries it all
             parts.append(dict(
                 time=log.time[sl] + ph.start, step_index=np.full(n, i), q=log.q[sl], qd=log.qd[sl],
                 q_ref=log.q_d[sl], tau=log.tau[sl], voltage=log.voltage[sl], current=log.current[sl],
-                ground_force=log.ground_force[sl] @ R.T, zmp=stance.to_world(zmp_model), lifted=log.lifted[sl],
+                ground_force=force, sole_force=soles, zmp=stance.to_world(zmp_model), lifted=log.lifted[sl],
                 base_placement=np.repeat(T[None], n, axis=0), mirrored=np.full(n, stance.mirrored),
             ))
             q, qd = log.q[-1], log.qd[-1]
@@ -176,7 +182,7 @@ class ConstrainedPlant:
             progress(len(phases), len(phases))
         return PlantRun(
             time=sim.time, step_index=which[idx], q=sim.q, qd=sim.v, q_ref=sim.q_ref, tau=sim.tau,
-            voltage=nan, current=nan.copy(), ground_force=sim.force,
+            voltage=nan, current=nan.copy(), ground_force=sim.force, sole_force=sim.sole_force,
             zmp=np.column_stack([sim.zmp, np.zeros(n)]), lifted=sim.force[:, 2] <= 0.0,
             base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool),
         )
@@ -213,10 +219,15 @@ class IdealPlant:
             if f.linear[2] > 0:
                 zmp[i, :2] = [-f.angular[1] / f.linear[2], f.angular[0] / f.linear[2]]
         nan = np.full((n, m.nv - 6), np.nan)
+        soles = np.full((n, 2, 3), np.nan)  # double support: the split is not determined
+        for i, ph in enumerate(phases):
+            if ph.phase != "ds":
+                soles[which == i, 0 if ph.phase == "ss-right" else 1] = force[which == i]
+                soles[which == i, 1 if ph.phase == "ss-right" else 0] = 0.0
         if progress is not None:
             progress(len(phases), len(phases))
         return PlantRun(time=time, step_index=which, q=Q, qd=V, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
-                        current=nan.copy(), ground_force=force, zmp=zmp, lifted=force[:, 2] <= 0.0,
+                        current=nan.copy(), ground_force=force, sole_force=soles, zmp=zmp, lifted=force[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))
 
 
@@ -229,15 +240,28 @@ def default_plant(base: str) -> str:
     return "welded" if base == "welded" else "constrained"
 
 
-def get_plant(plant: str | Plant, base: str) -> Plant:
+CONTACT_PLANTS = ("contact-planar", "contact-3d")
+"""The MuJoCo contact plants by name (:class:`biped_pin.sim.contact.ContactPlant`)."""
+
+
+def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
     """Resolve a plant name, and check that it simulates this base model.
+
+    Args:
+        plant: A name of :data:`PLANTS` or :data:`CONTACT_PLANTS`, or a plant.
+        base: The robot's base model.
+        friction: The floor's friction coefficient (the contact plants).
 
     Raises:
         InvalidParameter: An unknown name, or a plant for another base model.
     """
+    if isinstance(plant, str) and plant in CONTACT_PLANTS:
+        from biped_pin.sim.contact import ContactPlant
+
+        plant = ContactPlant(plant.split("-")[1], friction)  # type: ignore[assignment]
     p = PLANTS[plant]() if isinstance(plant, str) and plant in PLANTS else plant
     if isinstance(p, str):
-        raise InvalidParameter(f"plant = {plant!r}, expected one of {sorted(PLANTS)}")
+        raise InvalidParameter(f"plant = {plant!r}, expected one of {sorted(PLANTS) + list(CONTACT_PLANTS)}")
     if base not in p.bases:
         raise InvalidParameter(f"plant {p.name!r} simulates {' or '.join(p.bases)} bases; this robot's base is {base!r}")
     return p
@@ -257,5 +281,5 @@ def world_points(points: Array, base_placement: Array, mirrored: NDArray[np.bool
     return np.einsum("nij,nkj->nki", R, Pm) + t[:, None, :]
 
 
-__all__ = ["PLANTS", "ConstrainedPlant", "IdealPlant", "PlannedPhase", "Plant", "PlantRun", "WeldedPlant", "default_plant",
-           "get_plant", "world_points"]
+__all__ = ["CONTACT_PLANTS", "PLANTS", "ConstrainedPlant", "IdealPlant", "PlannedPhase", "Plant", "PlantRun",
+           "WeldedPlant", "default_plant", "get_plant", "world_points"]

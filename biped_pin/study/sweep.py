@@ -36,18 +36,29 @@ ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "t
               "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
               "thigh_length": ("thigh", "length")}
 CONTROL_KEYS = ("controller", "omega", "omega_i")
-RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles")
+RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge")
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
 """Every parameter a sample may set."""
 
 DEFAULTS: dict[str, Any] = {"n_steps": 2, "dt": 1e-3, "controller": "ct"}
 
-METRICS = ("completed", "reason", "min_zmp_margin_m", "min_support_margin_m", "peak_torque_Nm", "rms_torque_Nm",
-           "peak_voltage_V",           "peak_current_A", "energy_J", "rms_tracking_error_rad", "distance_m", "wall_time_s")
+METRICS = ("completed", "verdict", "verdict_time_s", "reason", "min_zmp_margin_m", "min_support_margin_m",
+           "max_friction_needed", "peak_torque_Nm", "rms_torque_Nm", "peak_voltage_V", "peak_current_A", "energy_J",
+           "rms_tracking_error_rad", "distance_m", "wall_time_s")
 """Every metric a row holds (``metrics=`` picks a subset)."""
 
 
 def _check_value(name: str, value: Any) -> None:
+    if name == "plant":
+        from biped_pin.sim.plant import CONTACT_PLANTS, PLANTS
+
+        if value not in (*PLANTS, *CONTACT_PLANTS):
+            raise InvalidParameter(f"parameter plant = {value!r}, expected one of {[*PLANTS, *CONTACT_PLANTS]}")
+        return
+    if name == "judge":
+        if value not in ("3d", "sagittal"):
+            raise InvalidParameter(f"parameter judge = {value!r}, expected '3d' or 'sagittal'")
+        return
     if name == "controller":
         if value not in ("ct", "pd", "pdg", "pid"):
             raise InvalidParameter(f"parameter controller = {value!r}, expected one of 'ct', 'pd', 'pdg', 'pid'")
@@ -128,8 +139,10 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
     and every metric. Never raises for a failing walk: the row says why.
     """
     from biped_pin.control.gains import OMEGA, OMEGA_I, thesis_controllers
+    from biped_pin.errors import UnreachableStep, UnreachableTarget
     from biped_pin.gait.engine import walk
     from biped_pin.gait.params import WalkGait
+    from biped_pin.gait.verdict import Criteria
     from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 
     t0 = time.perf_counter()
@@ -146,14 +159,16 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
         with np.errstate(all="ignore"):
             log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
                        poles=tuple(sample.get("poles", THESIS_POLES)),
-                       observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)))
+                       observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
+                       plant=sample.get("plant"), criteria=Criteria(friction=float(sample.get("friction", 1.0)),
+                                                                    plane=str(sample.get("judge", "3d"))))
         err = log.q - log.q_ref
         dt = float(log.time[1] - log.time[0])
         finite = bool(np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.tau)))
-        worst = float(np.nanmax(np.abs(err))) if finite else nan
         row.update(
             min_zmp_margin_m=float(np.min(log.sagittal_margin)) if finite else nan,
             min_support_margin_m=float(np.min(log.zmp_margin)) if finite else nan,
+            max_friction_needed=float(np.max(log.friction_needed[np.isfinite(log.friction_needed)], initial=0.0)),
             peak_torque_Nm=float(np.max(np.abs(log.tau))) if finite else nan,
             rms_torque_Nm=float(np.sqrt(np.mean(log.tau**2))) if finite else nan,
             peak_voltage_V=float(np.max(np.abs(log.voltage))) if finite else nan,
@@ -163,18 +178,14 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
             rms_tracking_error_rad=float(np.sqrt(np.mean(err**2))) if finite else nan,
             distance_m=float(log.landmark("torso_point")[-1, 0] - log.landmark("torso_point")[0, 0]) if finite else nan,
         )
-        if not finite or worst > 0.5:
-            row.update(completed=False, reason=f"diverged: tracking error {worst:.3g} rad")
-        elif row["min_zmp_margin_m"] < 0:
-            i = int(np.argmin(log.sagittal_margin))
-            row.update(completed=False, reason=f"zmp: left the sole by {-log.sagittal_margin[i] * 1e3:.1f} mm "
-                                                f"at t = {log.time[i]:.3f} s")
-        else:
-            row.update(completed=True, reason="")
+        row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
+                   reason="" if log.walks else log.verdict_line())
+    except (UnreachableTarget, UnreachableStep) as exc:
+        row.update(completed=False, verdict="unreachable", reason=f"unreachable: {exc}")
     except BipedError as exc:
-        row.update(completed=False, reason=f"{type(exc).__name__}: {exc}")
+        row.update(completed=False, verdict="refused", reason=f"{type(exc).__name__}: {exc}")
     except (FloatingPointError, np.linalg.LinAlgError, RuntimeError) as exc:
-        row.update(completed=False, reason=f"diverged: {type(exc).__name__}: {exc}")
+        row.update(completed=False, verdict="diverged", reason=f"diverged: {type(exc).__name__}: {exc}")
     row["wall_time_s"] = time.perf_counter() - t0
     return row
 

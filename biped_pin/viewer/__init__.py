@@ -16,7 +16,7 @@ import numpy as np
 
 from biped_pin.gait.log import WalkLog
 from biped_pin.viewer.backend import MeshcatBackend, NullBackend, ViewerError, draw, write_whole
-from biped_pin.viewer.frames import Frames, walk_frames
+from biped_pin.viewer.frames import Frames, failure_marker, walk_frames
 from biped_pin.viewer.meshes import draw_meshes
 
 __all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_replay", "serve", "walk_frames"]
@@ -36,7 +36,10 @@ def _draw(backend, robot, log: WalkLog, fps: float) -> None:
     steps = np.unique(log.step_index)
     prints = {tuple(np.round(log.sole_placement[np.argmax(log.step_index == s), j, :2, 3], 6)): log.sole_placement[
         np.argmax(log.step_index == s), j] for s in steps for j in range(2)}
-    draw_meshes(backend, robot.robot, log.time, log.q, markers={"com": log.com, "zmp": log.zmp},
+    markers = {"com": log.com, "zmp": log.zmp}
+    if not log.walks:
+        markers["failure"] = failure_marker(log, np.arange(log.time.size))
+    draw_meshes(backend, robot.robot, log.time, log.q, markers=markers,
                 footprints=np.array(list(prints.values())), foot_size=(robot.spec.foot_length, robot.spec.foot_width),
                 fps=fps)
 

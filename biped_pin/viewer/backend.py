@@ -16,7 +16,8 @@ from biped_pin.errors import BipedError
 from biped_pin.io import write_text
 from biped_pin.viewer.frames import Frames
 
-MARKER_RGBA = {"torso_point": (0.1, 0.3, 0.9, 1.0), "com": (0.1, 0.7, 0.2, 1.0), "zmp": (0.9, 0.1, 0.1, 1.0)}
+MARKER_RGBA = {"torso_point": (0.1, 0.3, 0.9, 1.0), "com": (0.1, 0.7, 0.2, 1.0), "zmp": (0.9, 0.1, 0.1, 1.0),
+               "failure": (1.0, 0.0, 1.0, 1.0)}  # magenta: the moment the verdict failed
 FOOTPRINT_RGBA = (0.55, 0.55, 0.6, 0.6)
 
 

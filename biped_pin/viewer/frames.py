@@ -62,6 +62,18 @@ class Frames:
     foot_size: tuple[float, float]
 
 
+def failure_marker(log: WalkLog, idx: NDArray[np.int64]) -> Array:
+    """The failing moment marked: from the verdict's time on, a marker over the ZMP
+    at that moment, 0.3 m up; before it, out of sight below the floor [m], (F, 3).
+    """
+    k = int(np.searchsorted(log.time, log.verdict_time - 1e-12))
+    k = min(k, log.time.size - 1)
+    at = log.zmp[k] + np.array([0.0, 0.0, 0.3])
+    out = np.tile(np.array([0.0, 0.0, -10.0]), (len(idx), 1))
+    out[log.time[idx] >= log.time[k]] = at
+    return out
+
+
 def walk_frames(robot: pin.RobotWrapper, log: WalkLog, fps: float = 30.0) -> Frames:
     """Sample a walk at ``fps`` frames per second [1/s] and compute every pose."""
     t = log.time
@@ -98,6 +110,8 @@ def walk_frames(robot: pin.RobotWrapper, log: WalkLog, fps: float = 30.0) -> Fra
         "com": log.com[idx],
         "zmp": log.zmp[idx],
     }
+    if not log.walks:
+        markers["failure"] = failure_marker(log, idx)
     from biped_pin.robot.params import THESIS_PARAMS
 
     p = getattr(robot, "params", None) or THESIS_PARAMS

@@ -1,0 +1,130 @@
+"""The MuJoCo contact plant against physics, against Pinocchio, and its verdicts."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from biped_pin import load_robot, walk  # noqa: E402
+from biped_pin.control.gains import thesis_controllers  # noqa: E402
+from biped_pin.gait.record import build_log  # noqa: E402
+from biped_pin.gait.verdict import Criteria  # noqa: E402
+from biped_pin.sim.contact import ContactPlant  # noqa: E402
+from biped_pin.sim.motor import MotorBank  # noqa: E402
+from biped_pin.sim.plant import PlannedPhase  # noqa: E402
+from biped_pin.sim.welded import JointTrajectory  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def thesis():
+    return load_robot()
+
+
+def stand(robot, plant: ContactPlant, seconds: float, law: str = "pdg"):
+    """Hold (4.15) for ``seconds`` [s] under the law, in ``plant``; the log with its verdict."""
+    n = int(round(seconds / 1e-3)) + 1
+    t = np.arange(n) * 1e-3
+    Q = np.repeat(robot.q0[None], n, axis=0)
+    ref = JointTrajectory(t, Q, np.zeros_like(Q), np.zeros_like(Q))
+    phase = PlannedPhase(1, "ss-right", "first", 0.0, ref, np.zeros((n, 3)))
+    run = plant.run(robot, [phase], thesis_controllers(robot)[law], None, 1e-3)
+    return build_log(robot, [phase], run, law, plant.name, [], Criteria(), contact=True)
+
+
+@pytest.mark.parametrize("mode", ["planar", "3d"])
+def test_same_rigid_bodies_as_pinocchio(thesis, mode):
+    """Mass matrix and bias forces of the joints agree with Pinocchio's (the root held still):
+    1e-9 is the inertia MuJoCo needs added to the thesis's point-mass torso."""
+    model, data, _ = ContactPlant(mode).build(thesis, MotorBank(), 1e-3)
+    model.dof_armature[:] = 0.0
+    nr = model.nq - 7
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        q, v = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
+        data.qpos[:] = 0.0
+        if mode == "3d":
+            data.qpos[3] = 1.0
+        data.qpos[nr:], data.qvel[:] = q, 0.0
+        data.qvel[model.nv - 7:] = v
+        mujoco.mj_forward(model, data)
+        M = np.zeros((model.nv, model.nv))
+        mujoco.mj_fullM(model, M, data.qM) if False else mujoco.mj_fullM(model, data, M)
+        H = pin.crba(thesis.model, thesis.model.createData(), q)
+        H = np.triu(H) + np.triu(H, 1).T
+        np.testing.assert_allclose(M[-7:, -7:], H, atol=2e-9)
+        b = pin.rnea(thesis.model, thesis.model.createData(), q, v, np.zeros(7))
+        np.testing.assert_allclose(data.qfrc_bias[-7:], b, atol=1e-11)
+    assert model.body_mass.sum() == pytest.approx(16.5, abs=1e-12)
+
+
+@pytest.mark.parametrize("mode", ["planar", "3d"])
+def test_standing_in_4_15_stands_for_5_s(thesis, mode):
+    log = stand(thesis, ContactPlant(mode), 5.0)
+    assert log.verdict == "walks", log.verdict_line()
+    soles = log.sole_placement[:, :, :3, 3]
+    assert np.abs(soles - soles[0]).max() < 5e-4  # [m] neither sole moves
+    assert np.all(log.sole_force[:, :, 2].sum(axis=1) > 0)
+    np.testing.assert_allclose(log.ground_force[-1, 2], 16.5 * 9.8, rtol=1e-3)  # at rest: the weight
+
+
+def test_pushed_forward_it_tips_over_the_toes(thesis):
+    log = stand(thesis, ContactPlant("planar", push=(0.5, 1.0, (120.0, 0.0, 0.0))), 2.0)
+    assert log.verdict == "tips" and "toe" in log.verdict_detail, log.verdict_line()
+    assert 0.5 < log.verdict_time < 1.5
+
+
+def test_pushed_outwards_it_tips_over_the_outer_edge_in_3d(thesis):
+    log = stand(thesis, ContactPlant("3d", push=(0.5, 1.0, (0.0, -150.0, 0.0))), 2.0)
+    assert log.verdict == "tips" and "right sole, outer edge" in log.verdict_detail, log.verdict_line()
+
+
+def test_on_ice_the_stance_foot_slips(thesis):
+    log = stand(thesis, ContactPlant("planar", friction=0.05, push=(0.5, 1.0, (25.0, 0.0, 0.0))), 1.5)
+    assert log.verdict == "slips", log.verdict_line()
+
+
+def test_a_dropped_robot_only_loses_energy(thesis):
+    model, data, _ = ContactPlant("3d").build(thesis, MotorBank(), 1e-3)
+    model.opt.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    data.qpos[:3], data.qpos[3], data.qpos[7:] = (0.0, 0.0, 0.05), 1.0, thesis.q0
+    mujoco.mj_forward(model, data)
+    energy = []
+    for _ in range(4000):  # 1 s, motors unpowered: only the joints' damping and the floor act
+        mujoco.mj_step(model, data)
+        energy.append(data.energy.sum())
+    e = np.array(energy)
+    assert e[-1] < e[0] - 1.0  # the impact and the damping took energy out
+    assert np.diff(e).max() < 1e-3 * abs(e[0])  # and none came in (the soft contact's own spring: below 0.1 %)
+
+
+def test_planar_contact_agrees_with_the_welded_plant_while_the_stance_sole_is_flat(thesis):
+    """The first single support under PD + gravity, only the stance sole touching (the
+    welded plant lets the swing foot pass the floor). Measured: joints within 1.6e-4 rad,
+    the contact's centre of pressure within 3 mm of Pinocchio's ZMP: the rest is the
+    floor's compliance (MuJoCo's soft contact, a 4 ms time constant) and the 0.5 s of
+    standing the contact plant starts from."""
+    welded = walk(thesis, 1, controller="pdg")
+    contact = walk(thesis, 1, controller="pdg", plant=ContactPlant("planar", touching=("right",)))
+    first = welded.phase == "ss-right"
+    first[2000:] = False
+    assert np.abs(contact.q[first] - welded.q[first]).max() < 5e-4
+    assert np.abs(contact.zmp[first, 0] - welded.zmp[first, 0]).max() < 5e-3
+    assert np.abs(contact.sole_placement[first, 0, 2, 3]).max() < 1e-3  # the stance sole stays on the floor
+
+
+def test_the_thesis_walk_in_each_contact_plant(thesis):
+    """docs/contact.md's table: in the sagittal plane PD + gravity walks two steps; in
+    3-D the robot tips over the stance sole's inner edge early in the first step."""
+    planar = walk(thesis, 2, controller="pdg", plant="contact-planar")
+    assert planar.walks, planar.verdict_line()
+    spatial = walk(thesis, 1, controller="pdg", plant="contact-3d")
+    assert spatial.verdict == "tips" and "right sole, inner edge" in spatial.verdict_detail
+    assert spatial.verdict_time < 1.0
+
+
+def test_computed_torque_diverges_on_a_compliant_floor(thesis):
+    """The thesis's computed torque (100 rad/s) through a 0.25 kg foot that the floor
+    holds by contact alone: within milliseconds its ankle torque tips the foot."""
+    log = walk(thesis, 1, controller="ct", plant="contact-planar")
+    assert log.verdict in ("diverged", "tips") and log.verdict_time < 0.05
