@@ -128,3 +128,18 @@ def test_computed_torque_diverges_on_a_compliant_floor(thesis):
     holds by contact alone: within milliseconds its ankle torque tips the foot."""
     log = walk(thesis, 1, controller="ct", plant="contact-planar")
     assert log.verdict in ("diverged", "tips") and log.verdict_time < 0.05
+
+
+def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_yet(thesis):
+    """PD in the sagittal contact plant: the thesis changes the base at once, but the
+    weight has not moved onto the foot that just landed: its normal force reaches zero."""
+    log = walk(thesis, 2, controller="pd", plant="contact-planar")
+    assert log.verdict == "lifts" and "left sole" in log.verdict_detail, log.verdict_line()
+    assert 2.0 < log.verdict_time < 2.2
+
+
+def test_tipping_allowed_to_go_on_it_falls(thesis):
+    """With the tilt limit lifted, the 3-D robot tipping sideways ends on the floor."""
+    log = walk(thesis, 1, controller="pdg", plant="contact-3d", criteria=Criteria(tilt=3.0))
+    assert log.verdict == "falls", log.verdict_line()
+    assert log.verdict_time < 3.0

@@ -142,3 +142,31 @@ def test_cli_bad_space_exits_with_one_line(tmp_path):
                          capture_output=True, text=True, timeout=60)
     assert run.returncode == 1
     assert len(run.stderr.strip().splitlines()) == 1 and "wings" in run.stderr
+
+
+def _processes_with(text: str) -> list[str]:
+    out = subprocess.run(["ps", "-ewwo", "pid,args"], capture_output=True, text=True).stdout
+    return [line for line in out.splitlines() if text in line and "ps -ewwo" not in line]
+
+
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM", "SIGKILL"])
+def test_a_stopped_pool_sweep_exits_and_leaves_no_worker(tmp_path, how):
+    import signal
+    import time
+
+    space = tmp_path / f"eight-{how}.toml"
+    space.write_text('[grid]\nstride = [0.2, 0.25, 0.3, 0.35]\ncontroller = ["ct", "pd"]\n[fixed]\nn_steps = 1\n')
+    proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
+                             str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(7.0)
+    assert len(_processes_with(space.name)) >= 3  # the sweep and its two workers are running
+    proc.send_signal(getattr(signal, how))
+    _, err = proc.communicate(timeout=60)  # no hang
+    assert proc.returncode == {"SIGINT": 130, "SIGTERM": 143, "SIGKILL": -9}[how], err
+    if how != "SIGKILL":
+        assert len(err.strip().splitlines()) == 1 and "no partial output" in err
+    deadline = time.time() + 5
+    while _processes_with(space.name) and time.time() < deadline:
+        time.sleep(0.2)
+    assert _processes_with(space.name) == []  # no orphan worker
+    assert not (tmp_path / "x.parquet").exists()

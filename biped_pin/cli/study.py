@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from concurrent.futures import BrokenExecutor
 from pathlib import Path
 
 from biped_pin.cli.common import usage
@@ -34,13 +35,19 @@ def sweep_verb(args: argparse.Namespace) -> int:
 
         executor = default_executor(args.workers) if args.workers != 1 else "serial"
     store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
+    finished = False
     try:
         table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
+        finished = True
+    except BrokenExecutor as exc:
+        print(f"biped-pin: error: a worker process died ({type(exc).__name__}); the walks finished so far are kept "
+              f"in {store}; run the same command again to resume", file=sys.stderr)
+        return 1
     finally:
         if client is not None:
             client.close()
         elif not isinstance(executor, str):
-            executor.shutdown()
+            executor.shutdown(wait=finished, cancel_futures=True)
     write_table(table, out)
     if not args.store:
         store.unlink(missing_ok=True)  # the results are whole: the resume file has done its job

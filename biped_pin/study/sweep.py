@@ -207,9 +207,29 @@ def _read_store(path: Path) -> dict[str, dict[str, Any]]:
     return rows
 
 
+def _worker_start(parent: int) -> None:
+    """In each pool worker: leave Ctrl-C to the parent (it cancels the sweep), and
+    end this worker as soon as the parent is gone, whatever killed it (kill -9 included).
+    """
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.2)
+        os._exit(0)
+
+    threading.Thread(target=watch, daemon=True, name="parent-watch").start()
+
+
 def default_executor(workers: int | None = None) -> cf.Executor:
-    """A process pool over ``workers`` processes (all cores by default)."""
-    return cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1)
+    """A process pool over ``workers`` processes (all cores by default) whose workers
+    never outlive the process that made them.
+    """
+    return cf.ProcessPoolExecutor(max_workers=workers or os.cpu_count() or 1, initializer=_worker_start,
+                                  initargs=(os.getpid(),))
 
 
 def sweep(
@@ -269,6 +289,7 @@ def sweep(
     own = executor is None
     ex: cf.Executor | None = None if executor == "serial" else (default_executor() if own else executor)  # type: ignore[assignment]
     computed = 0
+    finished = False
     try:
         count = total - len(todo)
         failure: BaseException | None = None
@@ -298,11 +319,14 @@ def sweep(
                 record(f.result())
         if failure is not None:
             raise failure
+        finished = True
     finally:
         if fh is not None:
             fh.close()
         if own and ex is not None:
-            ex.shutdown(cancel_futures=True)
+            # Interrupted: do not wait for the walks still running (the workers end
+            # with this process); finished: wait for the pool to wind down.
+            ex.shutdown(wait=finished, cancel_futures=True)
         if bar is not None:
             bar.close()
     table = pd.DataFrame([done[i] for i in ids])
