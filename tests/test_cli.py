@@ -171,3 +171,37 @@ def test_sigterm_stops_the_view_server(tmp_path):
 
     with socket.socket() as s:  # nobody listens on the page's port any more
         assert s.connect_ex(("127.0.0.1", port)) != 0
+
+
+@pytest.mark.parametrize("target, words", [("afile", "is a file"), ("afile/sub", "lies under the file")])
+def test_walk_into_a_bad_output_place_is_one_line_before_any_work(tmp_path, target, words):
+    (tmp_path / "afile").write_text("x")
+    out = run("walk", "--steps", "1", "--out", str(tmp_path / target))
+    assert out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1
+    assert "--out" in out.stderr and words in out.stderr
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["walk", "--steps", "100000000"], "--steps"),
+    (["walk", "--steps", "1", "--duration", "100000"], "--duration"),
+    (["urdf", "."], "OUTPUT"),
+])
+def test_sizes_and_places_are_refused_up_front(tmp_path, args, flag):
+    out = run(*args, cwd=tmp_path, timeout=60)
+    assert out.returncode == 2, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and flag in out.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_walk_leaves_no_folder_and_a_new_run_no_stale_file(tmp_path):
+    out = run("walk", "--steps", "1", "--stride", "0.9", "--out", str(tmp_path / "new"))
+    assert out.returncode == 1 and not (tmp_path / "new").exists()
+    folder = tmp_path / "o"
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(folder)).returncode == 0
+    assert (folder / "walk_reaction_torque.png").exists()
+    (folder / "mine.txt").write_text("not biped-pin's")
+    assert run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(folder)).returncode == 0
+    names = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
+    # The thesis walk's reaction-torque figure is gone with the thesis run; the user's file stays.
+    assert names == ["mine.txt", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
+                     "walk_margins.png"]

@@ -190,3 +190,13 @@ def test_scalar_and_batch_closed_forms_agree_on_1e4_targets():
     scalar = np.array([solve_ik(list(x[k, :3]), list(x[k, 4:6]), float(x[k, 3]), float(x[k, 6])).q for k in range(len(x))])
     np.testing.assert_allclose(scalar, batch, atol=1e-12, rtol=0)
     np.testing.assert_allclose(batch, q, atol=1e-9)  # and both are the IK of the targets
+
+
+def test_joint_rates_of_non_finite_input_is_a_typed_error():
+    from biped_pin import InvalidInput
+
+    q = np.array([0.007, -0.32, 0.31, 0.0, -0.22, 0.44, -0.22])
+    with pytest.raises(InvalidInput, match="q holds non-finite"):
+        joint_rates(np.full(7, np.nan), np.zeros(7))
+    with pytest.raises(InvalidInput, match="task_velocity holds non-finite"):
+        joint_rates(q, np.full(7, np.inf))

@@ -170,3 +170,37 @@ def test_a_stopped_pool_sweep_exits_and_leaves_no_worker(tmp_path, how):
         time.sleep(0.2)
     assert _processes_with(space.name) == []  # no orphan worker
     assert not (tmp_path / "x.parquet").exists()
+
+
+@pytest.mark.parametrize("text, words", [
+    ("grid = 5\n", "expected a [grid] table"),
+    ("sample = [1, 2]\n", "expected [[sample]] tables"),
+    ("[grid]\nstride = [0.3]\n[fixd]\nn_steps = 1\n", "unknown table"),
+    ("n_steps = 1\n[grid]\nstride = [0.3]\n", "unknown table(s) or key(s) ['n_steps']"),
+    ("[grid]\n", "is empty"),
+    ("[grid]\nstride = [0.3]\n[fixed]\nstride = 0.2\n", "both [grid] and [fixed]"),
+])
+def test_bad_toml_spaces_are_refused(tmp_path, text, words):
+    space = tmp_path / "s.toml"
+    space.write_text(text)
+    with pytest.raises(InvalidParameter) as info:
+        load_space(space)
+    assert words in str(info.value)
+
+
+@pytest.mark.parametrize("extra, flag", [
+    (["--plot", "nosuch", "--x", "stride", "--y", "controller"], "--plot"),
+    (["--plot", "energy_J", "--x", "stride", "--y", "colour"], "--y"),
+    (["--scheduler", "notanaddress"], "--scheduler"),
+    (["--out", "."], "--out"),
+])
+def test_sweep_options_are_checked_before_any_walk(tmp_path, extra, flag):
+    space = tmp_path / "s.toml"
+    space.write_text('[grid]\nstride = [0.2, 0.3]\ncontroller = ["ct"]\n[fixed]\nn_steps = 1\n')
+    args = [sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "1"]
+    if "--out" not in extra:
+        args += ["--out", str(tmp_path / "r.csv")]
+    run = subprocess.run(args + extra, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert run.returncode == 2, run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1 and flag in run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]

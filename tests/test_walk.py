@@ -121,3 +121,34 @@ def test_walk_log_round_trips(tmp_path, walk4):
     lines = c.read_text().splitlines()
     assert len(lines) == walk4.time.size + 1 and lines[0].startswith("time_s,state,step,phase")
     assert sorted(x.name for x in tmp_path.iterdir()) == ["walk.csv", "walk.npz"]
+
+
+@pytest.mark.parametrize("change", [{"gravity": 0.0}, {"mass": 1e-6}])
+def test_physically_meaningless_robots_are_refused(change):
+    from dataclasses import replace
+
+    from biped_pin import THESIS_PARAMS, load_robot
+
+    p = THESIS_PARAMS
+    if "gravity" in change:
+        p = replace(p, gravity=0.0)
+    else:
+        p = replace(p, **{k: replace(getattr(p, k), mass=1e-6) for k in ("shin", "thigh", "pelvis", "torso", "foot")})
+    with pytest.raises(InvalidParameter, match="a walk needs gravity"):
+        walk(load_robot(params=p), 1)
+
+
+@pytest.mark.parametrize("bad", [dict(controller="foo"), dict(n_steps=True), dict(plant="rigid"), dict(dt=0.5)])
+def test_bad_walk_arguments_are_typed_errors(robot, bad):
+    kw = {"n_steps": 1, **bad}
+    with pytest.raises(InvalidParameter):
+        walk(robot, **kw)
+
+
+def test_bad_load_robot_arguments_are_typed_errors():
+    from biped_pin import ModelLoadError, load_robot
+
+    with pytest.raises(InvalidParameter, match="expected a biped_pin.BipedParams"):
+        load_robot(params="x")
+    with pytest.raises(ModelLoadError, match="unknown robot"):
+        load_robot("atlas")

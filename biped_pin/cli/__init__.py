@@ -42,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="torso-point lateral travel [m] (default 0.04)")
     p.add_argument("--out", default="out", help="output folder (default: out)")
     p.add_argument("--robot", default="thesis", help="robot to walk (default thesis; see 'biped-pin robots')")
+    p.add_argument("--max-steps", type=positive_int, default=200, help="the most steps accepted (default 200)")
     p.add_argument("--plant", default=None,
                    choices=["welded", "constrained", "ideal", "contact-planar", "contact-3d"],
                    help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
@@ -106,6 +107,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except BipedError as exc:
         print(f"biped-pin: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a file system refusal found only while writing
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"biped-pin: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 1
     except Terminated:
         print("biped-pin: terminated; no partial output was left", file=sys.stderr)

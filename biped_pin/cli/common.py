@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
+import os
 import shutil
 import sys
 import tempfile
@@ -56,30 +58,75 @@ def nonnegative_float(text: str) -> float:
     return number(text, 0.0, strict=False)
 
 
+MANIFEST = ".biped-pin-outputs"
+"""The list of files the last run wrote into an output folder (the next run removes
+those it does not write again, so no stale output is left beside fresh ones)."""
+
+
+def output_folder(path: str, flag: str) -> Path:
+    """``path`` as an output folder, checked before any work: exit 2 naming ``flag`` when
+    it is a file, lies under a file, or cannot be written.
+    """
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        usage(f"argument {flag}: {path!r} is a file, expected a folder")
+    probe = p
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir():
+        usage(f"argument {flag}: {path!r} lies under the file {str(probe)!r}, expected a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        usage(f"argument {flag}: {str(probe)!r} is not writable")
+    return p
+
+
+def output_file(path: str, flag: str) -> Path:
+    """``path`` as an output file, checked before any work (exit 2 naming ``flag``)."""
+    p = Path(path)
+    if p.is_dir():
+        usage(f"argument {flag}: {path!r} is a folder, expected a file name")
+    output_folder(str(p.parent) if str(p.parent) else ".", flag)
+    return p
+
+
 class Staging:
     """Write a run's outputs into a hidden folder, then move them into place.
 
-    An interrupted or failed run removes the folder: the output folder gets all
-    of a run's files or none.
+    An interrupted or failed run removes the folder (and the output folder, if
+    the run made it and it is empty): the output folder gets all of a run's files
+    or none. A run's files replace the previous run's; files the previous run
+    wrote (its manifest) that this one does not are removed.
     """
 
     def __init__(self, out: Path):
         self.out = out
         self.written: list[Path] = []
+        self.made = not out.exists()
         out.mkdir(parents=True, exist_ok=True)
         self.dir = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
 
     def commit(self) -> list[Path]:
+        manifest = self.out / MANIFEST
+        before = set(manifest.read_text(encoding="utf-8").split()) if manifest.is_file() else set()
+        names = sorted(p.name for p in self.dir.iterdir())
+        (self.dir / MANIFEST).write_text("\n".join(names) + "\n", encoding="utf-8")
         moved = []
-        for p in sorted(self.dir.iterdir()):
-            target = self.out / p.name
-            p.replace(target)
-            moved.append(target)
+        for name in names + [MANIFEST]:
+            target = self.out / name
+            (self.dir / name).replace(target)
+            if name != MANIFEST:
+                moved.append(target)
         self.dir.rmdir()
+        for stale in sorted(before - set(names) - {MANIFEST}):
+            if "/" not in stale:
+                (self.out / stale).unlink(missing_ok=True)
         return moved
 
     def abort(self) -> None:
         shutil.rmtree(self.dir, ignore_errors=True)
+        if self.made:
+            with contextlib.suppress(OSError):
+                self.out.rmdir()  # only if empty
 
     def __enter__(self) -> Path:
         return self.dir
@@ -113,6 +160,5 @@ def report(written: list[Path], replay: Path | None = None) -> None:
 
 
 
-__all__ = ["Parser", "Staging", "Terminated", "nonnegative_float", "number", "positive_float", "positive_int",
-           "progress_bar",
-           "report", "usage"]
+__all__ = ["MANIFEST", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file", "output_folder",
+           "positive_float", "positive_int", "progress_bar", "report", "usage"]

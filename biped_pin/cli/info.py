@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import numpy as np
 
 from biped_pin import __version__
-from biped_pin.cli.common import Staging, progress_bar, report
+from biped_pin.cli.common import Staging, output_file, output_folder, progress_bar, report
 from biped_pin.errors import BipedError
 
 
@@ -47,7 +46,7 @@ def urdf(args: argparse.Namespace) -> int:
         p = replace(p, shin=replace(p.shin, length=args.shin_length))
     if args.thigh_length is not None:
         p = replace(p, thigh=replace(p.thigh, length=args.thigh_length))
-    path = write_urdf(args.output, p)
+    path = write_urdf(output_file(args.output, "OUTPUT"), p)
     print(f"wrote {path}")
     return 0
 
@@ -74,7 +73,7 @@ def figures(args: argparse.Namespace) -> int:
     refs, jt = thesis_step(robot)
     pend = SpringFootPendulum()
     plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
-    stage = Staging(Path(args.out))
+    stage = Staging(output_folder(args.out, "--out"))
     with stage as folder:
         chapter_3_figures(plan, refs, folder)
         laws = thesis_controllers(robot)

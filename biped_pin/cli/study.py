@@ -7,15 +7,26 @@ import sys
 from concurrent.futures import BrokenExecutor
 from pathlib import Path
 
-from biped_pin.cli.common import usage
+from biped_pin.cli.common import output_file, usage
 
 
 def sweep_verb(args: argparse.Namespace) -> int:
-    from biped_pin.study.sweep import expand, load_space, plot_metric, sweep, write_table
+    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, load_space, plot_metric, sweep, write_table
 
-    out = Path(args.out)
+    out = output_file(args.out, "--out")
     if out.suffix not in (".parquet", ".csv"):
         usage(f"argument --out: {args.out!r} must end in .parquet or .csv")
+    if args.plot:  # every option is checked before any work
+        numeric = [m for m in METRICS if m not in ("completed", "verdict", "reason")]
+        if args.plot not in numeric:
+            usage(f"argument --plot: unknown metric {args.plot!r}; expected one of {numeric}")
+        if not (args.x and args.y):
+            usage("argument --plot: needs --x and --y, the two parameters to plot over")
+        for flag, name in (("--x", args.x), ("--y", args.y)):
+            if name not in PARAMETERS:
+                usage(f"argument {flag}: unknown parameter {name!r}; expected one of {sorted(PARAMETERS)}")
+    if args.scheduler and not args.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
+        usage(f"argument --scheduler: {args.scheduler!r} is not a scheduler address, expected tcp://HOST:PORT")
     space, fixed = load_space(args.space)
     samples = expand(space, fixed)  # a bad space stops here, before any work
     client = None
@@ -26,7 +37,7 @@ def sweep_verb(args: argparse.Namespace) -> int:
             usage("argument --scheduler: Dask's 'distributed' is not installed (pip install 'biped-pin[dask]')")
         try:
             client = Client(args.scheduler, timeout=30)
-        except OSError as exc:
+        except (OSError, ValueError, TypeError) as exc:
             print(f"biped-pin: error: cannot reach the Dask scheduler at {args.scheduler}: {exc}", file=sys.stderr)
             return 1
         executor = client.get_executor()

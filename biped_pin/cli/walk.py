@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
-from biped_pin.cli.common import Staging, Terminated, progress_bar, report, usage
+from biped_pin.cli.common import Staging, Terminated, output_folder, progress_bar, report, usage
+
+MAX_SAMPLES = 5e6
+"""The most samples one walk logs from the command line (about 6 GB of log)."""
 
 
 def walk_verb(args: argparse.Namespace) -> int:
@@ -26,6 +28,10 @@ def walk_verb(args: argparse.Namespace) -> int:
     spec = REGISTRY[args.robot][0]
     if not spec.walkable:
         usage(f"argument --robot: {args.robot} cannot walk here: {spec.why}")
+    out = output_folder(args.out, "--out")
+    if args.steps > args.max_steps:
+        usage(f"argument --steps: {args.steps} steps is more than {args.max_steps} (--max-steps raises the limit; "
+              "a thesis step logs about 2.4 MB)")
     robot = load_robot(args.robot)
     given = {k: v for k, v in (("duration", args.duration), ("stride", args.stride), ("apex_height", args.apex),
                                ("lateral_shift", args.lateral_shift)) if v is not None}
@@ -44,7 +50,10 @@ def walk_verb(args: argparse.Namespace) -> int:
     controller = args.controller or "ct"
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
-    out = Path(args.out)
+    samples = (n + 1) * (gait.duration + gait.ds_duration) / args.dt
+    if samples > MAX_SAMPLES:
+        usage(f"argument --duration: {n + 1} phases of {gait.duration} s at --dt {args.dt} s make {samples:.3g} samples, "
+              f"more than {MAX_SAMPLES:.0e}")
     stage = Staging(out)
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
+import numpy as np
+
 from biped_pin.control.base import Controller
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.floating import plan_floating
@@ -32,6 +34,9 @@ from biped_pin.sim.plant import PlannedPhase, Plant, default_plant, get_plant
 MAX_STEPS = 200
 """The most steps one walk takes unless ``max_steps`` says otherwise (a thesis
 step at 1 kHz logs about 2.4 MB; 200 steps about 0.5 GB)."""
+
+MIN_GRAVITY = 0.1  # [m/s^2] below it a walk has no ground reaction to speak of
+MIN_MASS = 0.1  # [kg] the lightest robot a walk takes
 
 CONTROLLERS = ("ct", "pd", "pdg", "pid")
 """Short names of the tracking laws (computed torque, PD, PD + gravity, PID)."""
@@ -101,6 +106,11 @@ def walk(
         raise InvalidParameter(f"{robot.name} cannot walk here: {robot.spec.why}")
     if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not 0 < dt <= 0.1:
         raise InvalidParameter(f"dt = {dt!r} s, expected a control period in (0, 0.1] s")
+    gravity = float(np.linalg.norm(robot.robot.model.gravity.linear))
+    if not gravity >= MIN_GRAVITY or not robot.mass >= MIN_MASS:
+        raise InvalidParameter(f"{robot.name}: gravity {gravity:.3g} m/s^2 and mass {robot.mass:.3g} kg; a walk needs "
+                               f"gravity >= {MIN_GRAVITY} m/s^2 and a robot of >= {MIN_MASS} kg (with neither, no "
+                               "ground reaction or ZMP exists)")
     g = default_gait(robot) if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")

@@ -128,14 +128,17 @@ def joint_rates(
     Xd = np.asarray(task_velocity, dtype=float)
     if Q.shape[-1:] != (7,) or Xd.shape != Q.shape:
         raise InvalidInput(f"q has shape {Q.shape} and task_velocity {Xd.shape}, expected equal (..., 7)")
+    for name, arr in (("q", Q), ("task_velocity", Xd)):
+        if not np.all(np.isfinite(arr)):
+            raise InvalidInput(f"{name} holds non-finite values, expected finite numbers")
     _check_singular(Q)
     J, H = task_jacobian(Q, params)
     qd = np.linalg.solve(J, Xd[..., None])[..., 0]
     if task_acceleration is None:
         return qd, None
     Xdd = np.asarray(task_acceleration, dtype=float)
-    if Xdd.shape != Q.shape:
-        raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape}")
+    if Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd)):
+        raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
     jdot_qd = np.einsum("...rjk,...j,...k->...r", H, qd, qd)
     qdd = np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0]
     return qd, qdd

@@ -355,13 +355,34 @@ def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
         raise InvalidParameter(f"space file {str(p)!r} does not exist") from None
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"space file {str(p)!r} is not valid TOML ({exc})") from None
-    fixed = dict(data.get("fixed", {}))
+    unknown = set(data) - {"grid", "sample", "fixed"}
+    if unknown:
+        raise InvalidParameter(f"{p}: unknown table(s) or key(s) {sorted(unknown)}; expected [grid] or [[sample]], "
+                               "and [fixed]")
+    fixed = data.get("fixed", {})
+    if not isinstance(fixed, dict):
+        raise InvalidParameter(f"{p}: fixed = {fixed!r}, expected a [fixed] table of name = value")
     if "grid" in data and "sample" in data:
         raise InvalidParameter(f"{p}: give either [grid] or [[sample]], not both")
     if "grid" in data:
-        return dict(data["grid"]), fixed
+        grid = data["grid"]
+        if not isinstance(grid, dict):
+            raise InvalidParameter(f"{p}: grid = {grid!r}, expected a [grid] table of name = [values]")
+        if not grid:
+            raise InvalidParameter(f"{p}: the [grid] table is empty")
+        clash = set(grid) & set(fixed)
+        if clash:
+            raise InvalidParameter(f"{p}: {sorted(clash)} set in both [grid] and [fixed]")
+        return dict(grid), dict(fixed)
     if "sample" in data:
-        return list(data["sample"]), fixed
+        samples = data["sample"]
+        if not isinstance(samples, list) or not all(isinstance(s, dict) for s in samples):
+            raise InvalidParameter(f"{p}: sample = {samples!r}, expected [[sample]] tables of name = value")
+        for s in samples:
+            clash = set(s) & set(fixed)
+            if clash:
+                raise InvalidParameter(f"{p}: {sorted(clash)} set in both a [[sample]] and [fixed]")
+        return list(samples), dict(fixed)
     raise InvalidParameter(f"{p}: expected a [grid] table or [[sample]] tables")
 
 
