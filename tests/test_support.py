@@ -62,3 +62,33 @@ def test_the_thesis_model_is_not_the_same_robot_after_a_swap(robot):
     # moves nearly cancel and the whole-body CoM moves 0.31 mm along x.
     assert 1e-4 < np.linalg.norm(shift) < 4 * 1.25 * 0.014 / 16.5
     assert abs(shift[1]) < 1e-12  # the feet swap roles without any lateral change
+
+
+def test_the_velocity_map_keeps_every_links_world_velocity(robot):
+    """(2.40): a change of base with the swing foot at rest (touchdown: its 6-D
+    velocity zero) leaves every landmark moving on with the same world velocity.
+    Checked by differences of the world positions along the motion, before (q, qd,
+    old stance) and after (q', qd', new stance); a wrong map (qd reversed without
+    the sign, the sign alone, zeros) moves some link differently."""
+    from biped_pin.kinematics.change_of_base import swapped_velocity
+    from biped_pin.kinematics.forward import swing_foot_jacobian
+
+    rng = np.random.default_rng(3)
+    stance = RIGHT_STANCE_AT_ORIGIN
+    h = 1e-6
+    for _ in range(20):
+        q = robot.q0 + rng.uniform(-0.2, 0.2, 7)
+        # A motion that leaves the swing sole at rest: the null space of its Jacobian.
+        null = np.linalg.svd(swing_foot_jacobian(robot, q))[2][-1]
+        qd = rng.uniform(0.5, 2.0) * null
+        q2, s2 = swap_support(robot, q, stance)
+
+        def world(qq, st):
+            lm = landmarks(robot, qq, st)
+            return np.array([lm[k] for k in sorted(lm)])
+
+        v_before = (world(q + h * qd, stance) - world(q - h * qd, stance)) / (2 * h)
+        qd2 = swapped_velocity(qd)
+        v_after = (world(q2 + h * qd2, s2) - world(q2 - h * qd2, s2)) / (2 * h)
+        assert np.abs(v_before).max() > 0.05  # the links do move
+        np.testing.assert_allclose(v_after, v_before, atol=1e-7)

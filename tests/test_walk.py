@@ -57,11 +57,16 @@ def test_cog_world_trajectory_is_continuous(walk4):
     acc = np.diff(vel, axis=0) / dt
     # Position: no jump anywhere (steps of at most the CoG's speed times dt).
     assert np.abs(np.diff(cog, axis=0)).max() < 0.5 * dt
-    # Velocity: no jump at the changes of base beyond those inside a step.
+    # Velocity: no jump at the changes of base beyond those inside a step (the
+    # largest change of velocity between two samples away from any swap).
     swaps = np.flatnonzero(np.diff(walk4.step_index)) + 1
-    inside = np.abs(np.diff(vel, axis=0)).max()
+    jumps = np.abs(np.diff(vel, axis=0)).max(axis=1)
+    away = np.ones(jumps.size, dtype=bool)
     for k in swaps:
-        assert np.abs(vel[k] - vel[k - 1]).max() <= inside + 1e-12
+        away[max(k - 3, 0):k + 3] = False
+    inside = jumps[away].max()
+    for k in swaps:
+        assert np.abs(vel[k] - vel[k - 1]).max() <= 2 * inside
     assert np.isfinite(acc).all()
 
 
@@ -152,3 +157,28 @@ def test_bad_load_robot_arguments_are_typed_errors():
         load_robot(params="x")
     with pytest.raises(ModelLoadError, match="unknown robot"):
         load_robot("atlas")
+
+
+def test_the_zmp_follows_the_com_in_the_sagittal_plane(walk4):
+    """The sign of the ZMP's x: in the slow single supports the ZMP stays near the
+    CoM's ground projection (the ZMP of a static robot is that projection); the
+    margins alone use |x| and would not see a flipped sign."""
+    from biped_pin.robot.support import to_sole_frame
+
+    ss = walk4.phase != "ds"
+    j = np.where(walk4.phase == "ss-left", 1, 0)
+    T = walk4.sole_placement[np.arange(walk4.time.size), j]
+    zmp_x = np.array([to_sole_frame(walk4.zmp[k], T[k])[0] for k in np.flatnonzero(ss)])
+    com_x = np.array([to_sole_frame(walk4.com[k], T[k])[0] for k in np.flatnonzero(ss)])
+    assert np.corrcoef(zmp_x, com_x)[0, 1] > 0.8
+    assert np.median(np.abs(zmp_x - com_x)) < 0.03  # [m]
+
+
+def test_a_lifted_sample_never_scores_a_margin(robot):
+    from biped_pin.gait.record import support_margins
+
+    phase = np.array(["ss-right", "ss-right"])
+    soles = np.repeat(np.eye(4)[None, None], 2, axis=0).repeat(2, axis=1)
+    zm, sm, lm = support_margins(robot, phase, np.zeros((2, 3)), soles, np.array([False, True]))
+    assert zm[0] == pytest.approx(0.05) and sm[0] == pytest.approx(0.17) and lm[0] == pytest.approx(0.05)
+    assert zm[1] == sm[1] == lm[1] == -np.inf  # the ground would have to pull: no ZMP at the centre

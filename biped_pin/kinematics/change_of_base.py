@@ -73,6 +73,13 @@ def swapped_configuration(q: ArrayLike) -> Array:
     return -vector(q, "q")[::-1].copy()
 
 
+def swapped_velocity(qd: ArrayLike) -> Array:
+    """The joint rates of the same motion with the other foot as the base, (2.40):
+    qd' = -(qd7, ..., qd1), the time derivative of :func:`swapped_configuration`.
+    """
+    return -vector(qd, "qd")[::-1].copy()
+
+
 def swap_support(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple[Array, Stance]:
     """Change the base to the swing foot, (2.39)-(2.40).
 

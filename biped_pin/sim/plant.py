@@ -26,7 +26,7 @@ from numpy.typing import NDArray
 
 from biped_pin.control.base import Controller
 from biped_pin.errors import InvalidParameter
-from biped_pin.kinematics.change_of_base import RIGHT_STANCE_AT_ORIGIN, swap_support
+from biped_pin.kinematics.change_of_base import RIGHT_STANCE_AT_ORIGIN, swap_support, swapped_velocity
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.welded import JointTrajectory, simulate_step
 
@@ -136,7 +136,7 @@ class WeldedPlant:
                 # Change of base (2.39)-(2.40): the same posture, the other foot as base;
                 # every pitch rate read from the other end of the chain.
                 q, stance = swap_support(biped, q, stance)
-                qd = -qd[::-1].copy()
+                qd = swapped_velocity(qd)
         return PlantRun(**{k: np.concatenate([p[k] for p in parts]) for k in parts[0]})
 
 
