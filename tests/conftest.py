@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from biped_pin import BipedParams, Link, load_robot
+from biped_pin.planners import SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains
 
 N_CONFIGS = 200
 
@@ -43,3 +44,18 @@ def generic_robot(generic_params):
 def configs():
     rng = np.random.default_rng(7)
     return rng.uniform(-np.pi, np.pi, (N_CONFIGS, 7)), rng.uniform(-3.0, 3.0, (N_CONFIGS, 7))
+
+
+@pytest.fixture(scope="session")
+def pendulum():
+    return SpringFootPendulum()
+
+
+@pytest.fixture(scope="session")
+def design(pendulum):
+    return state_feedback_gains(pendulum), observer_gains(pendulum)
+
+
+@pytest.fixture(scope="session")
+def plan(pendulum, design):
+    return plan_cog_x(pendulum, *design)

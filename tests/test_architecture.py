@@ -2,6 +2,8 @@
 reaching into another module's private names, the viewer on top."""
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -64,3 +66,15 @@ def test_no_import_circle_at_module_level():
     for n in graph:
         if n not in state:
             visit(n, [])
+
+
+def test_planners_never_import_pinocchio_or_the_rest_of_biped_pin():
+    # planners is pure numerics: it may use the package's exception tree and
+    # field checks, nothing that loads Pinocchio, the robot or the viewer.
+    code = ("import sys, biped_pin.planners, biped_pin.plots.chapter3; "
+            "allowed = ('biped_pin.planners', 'biped_pin.plots'); "
+            "bad = [m for m in sys.modules if m.startswith('pinocchio') or (m.startswith('biped_pin.') "
+            "and not m.startswith(allowed) and m not in ('biped_pin.errors', 'biped_pin.checks', 'biped_pin.io'))]; "
+            "print(bad); raise SystemExit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr

@@ -23,7 +23,7 @@ def test_walk_writes_every_output(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "verdict: walks"
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
+    assert names == [".biped-pin-outputs", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png", "walk_reaction_torque.png"]
     assert "walked 1 steps (0.15 m)" in out.stdout and "replay.html" in out.stdout
     from biped_pin import WalkLog
@@ -56,7 +56,7 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
     assert out.returncode == 1
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "reach" in lines[0]
-    assert list((tmp_path / "o").iterdir()) == []
+    assert not (tmp_path / "o").exists()  # the folder the failed run made is gone
 
 
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
@@ -122,7 +122,7 @@ def test_view_of_a_missing_log_is_one_line(tmp_path):
 def test_figures_verb(tmp_path):
     out = run("figures", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    names = {p.name for p in tmp_path.iterdir()}
+    names = {p.name for p in tmp_path.iterdir() if not p.name.startswith(".")}
     assert {"fig_3_5.png", "fig_3_9.png", "fig_4_4.png", "fig_4_11.png", "tracking.md"} <= names
     assert np.all([p.stat().st_size > 0 for p in tmp_path.iterdir()])
 
@@ -136,8 +136,8 @@ def test_robots_verb():
 def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path):
     out = run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png",
-                                                          "walk_joints.png", "walk_margins.png"]
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".biped-pin-outputs") == [
+        "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png", "walk_margins.png"]
     assert "talos_legs walked 1 steps" in out.stdout and "in the support polygon" in out.stdout
     from biped_pin import WalkLog
 

@@ -138,8 +138,25 @@ def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_ye
     assert 2.0 < log.verdict_time < 2.2
 
 
-def test_tipping_allowed_to_go_on_it_falls(thesis):
-    """With the tilt limit lifted, the 3-D robot tipping sideways ends on the floor."""
+def test_tipping_allowed_to_go_on_it_ends_on_the_floor(thesis):
+    """With the tilt limit lifted, the 3-D robot tipping sideways first lifts its
+    stance sole off the floor, then lies on it: the torso point ends below half its height."""
     log = walk(thesis, 1, controller="pdg", plant="contact-3d", criteria=Criteria(tilt=3.0))
-    assert log.verdict == "falls", log.verdict_line()
-    assert log.verdict_time < 3.0
+    assert log.verdict == "lifts", log.verdict_line()
+    top = log.landmark("torso_point")[:, 2]
+    assert top[-1] < 0.5 * top[0]
+
+
+def test_a_torso_out_of_its_band_is_a_fall(thesis):
+    """The falls check on a constructed log: the torso point dropped by 60 % from t = 1 s."""
+    from dataclasses import replace
+
+    from biped_pin.gait.verdict import judge
+
+    log = walk(thesis, 1, criteria=Criteria(plane="sagittal"))
+    assert log.walks
+    lms = log.landmarks.copy()
+    i = list(log.landmark_names).index("torso_point")
+    lms[log.time >= 1.0, i, 2] *= 0.4
+    v = judge(replace(log, landmarks=lms), Criteria(plane="sagittal"), contact=False)
+    assert v.kind == "falls" and v.time == pytest.approx(1.0)

@@ -8,7 +8,8 @@ import sys
 import pytest
 
 from biped_pin import InvalidParameter
-from biped_pin.study.sweep import METRICS, expand, load_space, sample_id, sweep
+from biped_pin.study.files import load_space
+from biped_pin.study.sweep import METRICS, expand, sample_id, sweep
 
 SPACE = {"stride": [0.2, 0.3], "controller": ["ct", "pd"]}
 FIXED = {"n_steps": 1, "judge": "sagittal"}  # the thesis's planar criterion; 3-D below

@@ -11,7 +11,8 @@ from biped_pin.cli.common import output_file, usage
 
 
 def sweep_verb(args: argparse.Namespace) -> int:
-    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, load_space, plot_metric, sweep, write_table
+    from biped_pin.study.files import load_space, plot_metric, write_table
+    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, sweep
 
     out = output_file(args.out, "--out")
     if out.suffix not in (".parquet", ".csv"):

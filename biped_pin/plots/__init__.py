@@ -1,1 +1,1 @@
-"""plots."""
+"""Figures: chapter 3, chapter 4 and any walk."""

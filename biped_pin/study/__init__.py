@@ -1,1 +1,1 @@
-"""study."""
+"""Studies: parameter sweeps on any executor, their TOML spaces and tables."""

@@ -1,0 +1,103 @@
+"""A sweep's space from a TOML file, and its results table written or plotted."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+from biped_pin.errors import InvalidParameter
+
+
+def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
+    """Read a space from TOML: a ``[grid]`` table (name = [values]) or an array of
+    ``[[sample]]`` tables, and an optional ``[fixed]`` table.
+
+    Raises:
+        InvalidParameter: The file is missing, not TOML, or has neither grid nor samples.
+    """
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
+
+    p = Path(path)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InvalidParameter(f"space file {str(p)!r} does not exist") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameter(f"space file {str(p)!r} is not valid TOML ({exc})") from None
+    unknown = set(data) - {"grid", "sample", "fixed"}
+    if unknown:
+        raise InvalidParameter(f"{p}: unknown table(s) or key(s) {sorted(unknown)}; expected [grid] or [[sample]], "
+                               "and [fixed]")
+    fixed = data.get("fixed", {})
+    if not isinstance(fixed, dict):
+        raise InvalidParameter(f"{p}: fixed = {fixed!r}, expected a [fixed] table of name = value")
+    if "grid" in data and "sample" in data:
+        raise InvalidParameter(f"{p}: give either [grid] or [[sample]], not both")
+    if "grid" in data:
+        grid = data["grid"]
+        if not isinstance(grid, dict):
+            raise InvalidParameter(f"{p}: grid = {grid!r}, expected a [grid] table of name = [values]")
+        if not grid:
+            raise InvalidParameter(f"{p}: the [grid] table is empty")
+        clash = set(grid) & set(fixed)
+        if clash:
+            raise InvalidParameter(f"{p}: {sorted(clash)} set in both [grid] and [fixed]")
+        return dict(grid), dict(fixed)
+    if "sample" in data:
+        samples = data["sample"]
+        if not isinstance(samples, list) or not all(isinstance(s, dict) for s in samples):
+            raise InvalidParameter(f"{p}: sample = {samples!r}, expected [[sample]] tables of name = value")
+        for s in samples:
+            clash = set(s) & set(fixed)
+            if clash:
+                raise InvalidParameter(f"{p}: {sorted(clash)} set in both a [[sample]] and [fixed]")
+        return list(samples), dict(fixed)
+    raise InvalidParameter(f"{p}: expected a [grid] table or [[sample]] tables")
+
+
+def plot_metric(table, metric: str, x: str, y: str, path: str | os.PathLike[str]) -> Path:
+    """A heat map of ``metric`` over parameters ``x`` and ``y`` (the mean over the
+    other parameters), written as PNG whole or not at all.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from biped_pin.plots.chapter3 import save
+
+    for name in (metric, x, y):
+        if name not in table.columns:
+            raise InvalidParameter(f"{name!r} is not a column of the results; expected one of {list(table.columns)}")
+    grid = table.pivot_table(index=y, columns=x, values=metric, aggfunc="mean")
+    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    mesh = ax.imshow(grid.values.astype(float), origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.columns])
+    ax.set_yticks(range(grid.shape[0]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.index])
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    fig.colorbar(mesh, ax=ax, label=metric)
+    ax.set_title(f"{metric} over {x} and {y}")
+    return save(fig, path)
+
+
+def write_table(table, path: str | os.PathLike[str]) -> Path:
+    """Write the results as .parquet or .csv (by the suffix), whole or not at all."""
+    from biped_pin.io import atomic_path
+
+    p = Path(path)
+    if p.suffix not in (".parquet", ".csv"):
+        raise InvalidParameter(f"output {str(p)!r}: expected a .parquet or .csv file")
+    with atomic_path(p) as tmp:
+        if p.suffix == ".parquet":
+            table.to_parquet(tmp, index=False)
+        else:
+            table.to_csv(tmp, index=False)
+    return p
+
+
+__all__ = ["load_space", "plot_metric", "write_table"]
