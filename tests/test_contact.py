@@ -46,3 +46,19 @@ def test_margins():
     assert sole_margin(np.array([0.0, 0.0])) == pytest.approx(0.17)
     assert sole_margin(np.array([-0.2, 0.0])) == pytest.approx(-0.03)
     assert lateral_margin(np.array([0.0, 0.08])) == pytest.approx(-0.03)
+
+
+def test_3_16_has_the_sign_and_3_5_does_not(robot):
+    """(3.5) prints tau_1 = d F_z, (3.16) d = -tau_R / (M g): they disagree in sign. With
+    tau_1 the torque of the stance ankle's joint (what the laws command), the ZMP of
+    the simulated step is d = -tau_1 / F_z to the foot's own weight (a few mm): (3.16)."""
+    from biped_pin import thesis_step
+    from biped_pin.control.gains import thesis_controllers
+    from biped_pin.sim.welded import simulate_step
+
+    _, jt = thesis_step(robot)
+    log = simulate_step(robot, jt, thesis_controllers(robot)["ct"])
+    d = log.zmp[:, 0]
+    fz = log.ground_force[:, 2]
+    assert np.abs(d + log.tau[:, 0] / fz).max() < 0.006  # (3.16)'s sign
+    assert np.abs(d - log.tau[:, 0] / fz).max() > 0.1  # (3.5)'s does not hold

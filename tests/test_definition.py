@@ -32,3 +32,37 @@ def test_printed_jacobian_jvc3_has_a_typo():
     printed = -l1 * sp.cos(dv.Q[0]) - l2 * sp.sin(dv.Q[0] + dv.Q[1])
     assert sp.simplify(J[2, 0] - (-l1 * sp.sin(dv.Q[0]) - l2 * sp.sin(dv.Q[0] + dv.Q[1]))) == 0
     assert sp.simplify(J[2, 0] - printed) != 0
+
+
+def test_printed_jacobian_jvc6_has_three_entries_misplaced():
+    """J_vc6 prints j_vc2 at (1,2), j_vc3 at (3,1) and j_vc4 at (3,2). Differentiating
+    the printed 0r_6: (1,2) is j_vc3 = d x6 / d q2, (3,1) is j_vc2 = d z6 / d q1, and
+    (3,2) is -l2 s12 + l2 s1235 + lc1 s12356, which no printed j_vc is."""
+    r6 = sp.Matrix(dv.cog_positions()[5])
+    J = r6.jacobian(sp.Matrix(dv.Q))
+    l1, l2, lc1 = dv.P["l1"], dv.P["l2"], dv.P["lc1"]
+    s, c = dv.s, dv.c
+    j_vc2 = -l1 * s("1") - l2 * s("12") + l2 * s("1235") + lc1 * s("12356")
+    j_vc3 = l2 * c("12") - l2 * c("1235") - lc1 * c("12356")
+    j_vc4 = -l2 * c("1235") - lc1 * c("12356")
+    printed = {(0, 1): j_vc2, (2, 0): j_vc3, (2, 1): j_vc4}
+    corrected = {(0, 1): j_vc3, (2, 0): j_vc2, (2, 1): -l2 * s("12") + l2 * s("1235") + lc1 * s("12356")}
+    for (i, j), wrong in printed.items():
+        assert sp.simplify(J[i, j] - corrected[(i, j)]) == 0
+        assert sp.simplify(J[i, j] - wrong) != 0
+    # The entries printed right, for the record: (1,3), (1,5), (1,6) and (3,3), (3,5), (3,6).
+    assert sp.simplify(J[0, 2] - j_vc4) == 0 and sp.simplify(J[2, 5] - lc1 * s("12356")) == 0
+
+
+def test_printed_0T_m_rotation_is_not_a_rotation():
+    """0T_m's rotation prints row 2 as (-c4, 0, 0): its third column (s123 c4, 0, c123 c4)
+    is then not a unit vector for q4 != 0. With (-c4, 0, -s4) it is a rotation."""
+    A, q4 = sp.symbols("A q4")
+    def rot(r23):
+        return sp.Matrix([[-sp.sin(A) * sp.sin(q4), sp.cos(A), sp.sin(A) * sp.cos(q4)],
+                          [-sp.cos(q4), 0, r23],
+                          [-sp.cos(A) * sp.sin(q4), -sp.sin(A), sp.cos(A) * sp.cos(q4)]])
+    printed, corrected = rot(0), rot(-sp.sin(q4))
+    assert sp.simplify(corrected.T * corrected - sp.eye(3)) == sp.zeros(3)
+    assert sp.simplify(corrected.det()) == 1
+    assert sp.simplify(printed.T * printed - sp.eye(3)) != sp.zeros(3)

@@ -25,7 +25,7 @@ order q1..q7 it breaks the flat-foot condition (2.38) (q5 + q6 + q7 = 0.22 rad)
 and bends the swing knee backwards. Read as (q1, q2, q3, q5, q6, q7, q4), the
 torso-roll value printed last, it satisfies (2.37) to the printed rounding and
 (2.38) exactly, keeps the torso upright over the pelvis centre (q4 = 0) and puts
-the swing sole on the floor 0.18 m behind the stance ankle: a double-support
+the swing sole on the floor 0.088 m behind the stance ankle: a double-support
 posture at the start of a step. See docs/errata.md.
 """
 
