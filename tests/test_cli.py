@@ -205,3 +205,35 @@ def test_a_failed_walk_leaves_no_folder_and_a_new_run_no_stale_file(tmp_path):
     # The thesis walk's reaction-torque figure is gone with the thesis run; the user's file stays.
     assert names == ["mine.txt", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png"]
+
+
+@pytest.mark.parametrize("content", ["empty", "truncated", "inconsistent"])
+def test_view_of_a_broken_log_is_one_line(tmp_path, content):
+    bad = tmp_path / "bad.npz"
+    if content == "empty":
+        bad.write_bytes(b"")
+    else:
+        assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path / "w")).returncode == 0
+        data = (tmp_path / "w" / "walk.npz").read_bytes()
+        if content == "truncated":
+            bad.write_bytes(data[: len(data) // 2])
+        else:
+            with np.load(tmp_path / "w" / "walk.npz") as z:
+                arrays = {k: z[k] for k in z.files}
+            arrays["q"] = arrays["q"][:-5]  # fewer rows than samples
+            np.savez(bad, **arrays)
+    out = run("view", str(bad), "--seconds", "1")
+    assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "not a" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_ctrl_c_while_starting_is_no_traceback(tmp_path):
+    proc = subprocess.Popen([*CLI, "walk", "--steps", "1", "--out", str(tmp_path / "o")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(0.3)  # while Python and the command line load
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    # 130 from our handler; -2 if the signal came before Python had its own (still no output).
+    assert proc.returncode in (130, -signal.SIGINT), err
+    assert "Traceback" not in err and len(err.strip().splitlines()) <= 1
+    assert not (tmp_path / "o").exists()

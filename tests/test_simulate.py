@@ -141,7 +141,7 @@ def test_pid_integrator_is_reset_between_runs(robot, step):
     np.testing.assert_array_equal(a.q, b.q)
 
 
-def test_thesis_step_with_each_controller(logs, step):
+def test_thesis_step_with_each_controller(logs, step, robot):
     refs, jt = step
     assert jt.time[-1] == pytest.approx(2.0)
     for name, log in logs.items():
@@ -150,7 +150,11 @@ def test_thesis_step_with_each_controller(logs, step):
         report = log.contact()
         assert report.inside, f"{name}: {report}"  # sagittal ZMP on the sole: the thesis's criterion
         assert not log.lifted.any()
-        np.testing.assert_allclose(log.ankle_torque, log.tau[:, 0])  # tau_1 = tau_R (3.5)
+        # tau_1 = tau_R (3.5): the motors' torque on the stance ankle is what the rigid
+        # bodies need there, by Newton-Euler from the simulated motion (no joint friction here).
+        rnea = np.array([pin.rnea(robot.model, robot.model.createData(), q, v, a)[0]
+                         for q, v, a in zip(log.q[::50], log.qd[::50], log.qdd[::50])])
+        np.testing.assert_allclose(log.ankle_torque[::50], rnea, rtol=1e-9, atol=1e-9)
     ordering = {n: np.sqrt((log.tracking_error() ** 2).mean()) for n, log in logs.items()}
     assert ordering["ct"] < ordering["pdg"] < ordering["pid"] < ordering["pd"]
 

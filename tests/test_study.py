@@ -205,3 +205,10 @@ def test_sweep_options_are_checked_before_any_walk(tmp_path, extra, flag):
     assert run.returncode == 2, run.stderr
     assert len(run.stderr.strip().splitlines()) == 1 and flag in run.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_a_huge_grid_is_refused_before_it_is_built(tmp_path):
+    space = {k: list(range(10)) for k in "abcdefghi"}  # 1e9 samples
+    with pytest.raises(InvalidParameter, match="1e\\+09 samples, more than 100000"):
+        expand(space)
+    assert len(expand({"stride": [0.2, 0.3]}, max_samples=2)) == 2

@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", help="a Dask scheduler address, e.g. tcp://10.0.0.5:8786")
     p.add_argument("--out", default="results.parquet", help="results table, .parquet or .csv (default results.parquet)")
     p.add_argument("--store", help="resume file (JSON lines); default: beside --out, removed when done")
+    p.add_argument("--max-samples", type=positive_int, default=100_000, help="the most samples accepted (default 100000)")
     p.add_argument("--plot", metavar="METRIC", help="also plot this metric over --x and --y")
     p.add_argument("--x", help="parameter along the plot's x axis")
     p.add_argument("--y", help="parameter along the plot's y axis")
@@ -101,9 +102,9 @@ def _on_sigterm(signum: int, frame: object) -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
-    args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
+        args = build_parser().parse_args(argv)
         return int(args.func(args))
     except BipedError as exc:
         print(f"biped-pin: error: {exc}", file=sys.stderr)

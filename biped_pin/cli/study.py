@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from concurrent.futures import BrokenExecutor
 from pathlib import Path
 
 from biped_pin.cli.common import output_file, usage
+
+SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
 
 
 def sweep_verb(args: argparse.Namespace) -> int:
@@ -29,7 +32,13 @@ def sweep_verb(args: argparse.Namespace) -> int:
     if args.scheduler and not args.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
         usage(f"argument --scheduler: {args.scheduler!r} is not a scheduler address, expected tcp://HOST:PORT")
     space, fixed = load_space(args.space)
-    samples = expand(space, fixed)  # a bad space stops here, before any work
+    samples = expand(space, fixed, args.max_samples)  # a bad space stops here, before any work
+    workers = 1 if args.workers == 1 else (args.workers or os.cpu_count() or 1)
+    if len(samples) > 1000:
+        phases = sum(int(s["n_steps"]) + 1 for s in samples)
+        hours = phases * SECONDS_PER_PHASE / workers / 3600
+        print(f"biped-pin: note: {len(samples)} walks, about {hours:.1f} h on {workers} local worker(s) "
+              f"(at about {SECONDS_PER_PHASE} s a phase of a thesis walk)", file=sys.stderr)
     client = None
     if args.scheduler:
         try:

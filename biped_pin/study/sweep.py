@@ -75,8 +75,13 @@ def _check_value(name: str, value: Any) -> None:
         raise InvalidParameter(f"parameter {name} = {value!r}, expected a finite number > 0")
 
 
+MAX_SAMPLES = 100_000
+"""The most samples a sweep takes unless ``max_samples`` says otherwise (each row is
+about 1 kB; a 1-step thesis walk takes about 2 s of one core)."""
+
+
 def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
-           fixed: Mapping[str, Any] | None = None) -> list[dict[str, Any]]:
+           fixed: Mapping[str, Any] | None = None, max_samples: int = MAX_SAMPLES) -> list[dict[str, Any]]:
     """The samples of a space: a grid (name -> values, their Cartesian product)
     or an explicit list of samples; ``fixed`` values go into every sample.
 
@@ -92,9 +97,15 @@ def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
             if len(values) == 0:
                 raise InvalidParameter(f"grid parameter {name!r} has an empty range")
         names = list(space)
+        size = math.prod(len(space[n]) for n in names)
+        if size > max_samples:
+            raise InvalidParameter(f"the grid has {size:.3g} samples, more than {max_samples} (max_samples, "
+                                   "or --max-samples, raises the limit)")
         samples = [dict(zip(names, combo)) for combo in itertools.product(*(space[n] for n in names))]
     else:
-        samples = [dict(s) for s in space]
+        samples = [dict(s) for s in itertools.islice(space, max_samples + 1)]
+        if len(samples) > max_samples:
+            raise InvalidParameter(f"more than {max_samples} samples (max_samples, or --max-samples, raises the limit)")
     if not samples:
         raise InvalidParameter("the space has no samples")
     out = []
