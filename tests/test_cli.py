@@ -99,12 +99,15 @@ def test_a_walk_that_tips_exits_1_with_its_verdict_and_keeps_its_log(tmp_path):
     assert log.verdict == "tips" and log.verdict_time == 0.0 and "inner edge" in log.verdict_detail
 
 
-def test_a_diverging_walk_is_reported_diverged(tmp_path):
-    """--dt 0.005: the digital law at 200 Hz cannot hold the chain; the tracking
-    error runs away (judged sagittally, so that tipping sideways does not come first)."""
-    out = run("walk", "--steps", "1", "--dt", "0.005", "--judge", "sagittal", "--out", str(tmp_path))
-    assert out.returncode == 1
+@pytest.mark.parametrize("dt", ["0.005", "0.05"])
+def test_a_diverging_walk_is_reported_diverged(tmp_path, dt):
+    """--dt 0.005 or 0.05: the digital law at 200 or 20 Hz cannot hold the chain; the
+    tracking error runs away (at 20 Hz the state goes non-finite): diverged, whatever
+    the walk showed before, never a blame on the caller's input."""
+    out = run("walk", "--steps", "1", "--dt", dt, "--out", str(tmp_path))
+    assert out.returncode == 1, out.stderr
     assert out.stdout.strip().splitlines()[-1].startswith("verdict: diverged (tracking error")
+    assert "non-finite" not in out.stderr
 
 
 def test_view_serves_a_saved_log_and_closes(tmp_path):

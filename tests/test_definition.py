@@ -66,3 +66,20 @@ def test_printed_0T_m_rotation_is_not_a_rotation():
     assert sp.simplify(corrected.T * corrected - sp.eye(3)) == sp.zeros(3)
     assert sp.simplify(corrected.det()) == 1
     assert sp.simplify(printed.T * printed - sp.eye(3)) != sp.zeros(3)
+
+
+def test_printed_j_vc5_to_j_vc7_carry_q4_where_0r_7_has_none():
+    """j_vc5..j_vc7 print c_1234567: the torso roll q4 would move the swing foot. The
+    derivatives of the printed 0r_7 have c_123567; with q4 in them they are wrong."""
+    r7 = sp.Matrix(dv.cog_positions()[6])
+    J = r7.jacobian(sp.Matrix(dv.Q))
+    l1, l2, lc7 = dv.P["l1"], dv.P["l2"], dv.P["lc7"]
+    c = dv.c
+    printed = {0: l1 * c("1") + l2 * c("12") - l2 * c("1235") - l1 * c("12356") - lc7 * c("1234567"),
+               1: l2 * c("12") - l2 * c("1235") - l1 * c("12356") - lc7 * c("1234567"),
+               2: -l2 * c("1235") - l1 * c("12356") - lc7 * c("1234567")}
+    for col, wrong in printed.items():
+        corrected = wrong.subs(c("1234567"), c("123567"))
+        assert sp.simplify(J[0, col] - corrected) == 0
+        assert sp.simplify(J[0, col] - wrong) != 0
+    assert all(J[i, 3] == 0 for i in range(3))  # q4 does not move the swing foot's CoG

@@ -182,3 +182,13 @@ def test_a_lifted_sample_never_scores_a_margin(robot):
     zm, sm, lm = support_margins(robot, phase, np.zeros((2, 3)), soles, np.array([False, True]))
     assert zm[0] == pytest.approx(0.05) and sm[0] == pytest.approx(0.17) and lm[0] == pytest.approx(0.05)
     assert zm[1] == sm[1] == lm[1] == -np.inf  # the ground would have to pull: no ZMP at the centre
+
+
+def test_a_crushing_torso_diverges_and_says_so():
+    from dataclasses import replace
+
+    from biped_pin import THESIS_PARAMS, load_robot
+
+    p = THESIS_PARAMS
+    log = walk(load_robot(params=replace(p, torso=replace(p.torso, mass=1e6))), 1)
+    assert log.verdict == "diverged" and log.verdict_time < 0.1

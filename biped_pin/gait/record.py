@@ -34,6 +34,9 @@ def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[
     m, d = robot.model, robot.data
     swing_id = m.getFrameId("swing_sole")
     for k in range(n):
+        if not np.all(np.isfinite(run.q[k])):
+            com[k], soles[k], lms[k] = np.nan, np.nan, np.nan  # a diverged state has no pose
+            continue
         stance = Stance(pin.SE3(run.base_placement[k]), "left" if run.mirrored[k] else "right")
         lm = landmarks(robot, run.q[k], stance)  # runs the forward kinematics
         lms[k] = [lm[name] for name in names]
@@ -56,6 +59,9 @@ def _floating_kinematics(biped, run: PlantRun) -> tuple[Array, Array, Array, lis
     ids = [m.getFrameId(biped.sole_frame(leg)) for leg in LEGS]
     com, soles, lms = np.empty((n, 3)), np.empty((n, 2, 4, 4)), np.empty((n, 3, 3))
     for k in range(n):
+        if not np.all(np.isfinite(run.q[k])):
+            com[k], soles[k], lms[k] = np.nan, np.nan, np.nan  # a diverged state has no pose
+            continue
         com[k] = pin.centerOfMass(m, d, run.q[k])  # runs the forward kinematics
         for j, fid in enumerate(ids):
             soles[k, j] = pin.updateFramePlacement(m, d, fid).homogeneous
@@ -80,8 +86,8 @@ def support_margins(biped, phase: NDArray[np.str_], zmp: Array, soles: Array, li
         legs = list(LEGS) if ph == "ds" else [ph[3:]]
         if sole_force is not None and np.all(np.isfinite(sole_force[k, :, 2])):
             legs = [leg for j, leg in enumerate(LEGS) if sole_force[k, j, 2] > CONTACT_FORCE]
-        if not legs or lifted[k]:
-            continue  # no ZMP exists: never a good margin
+        if not legs or lifted[k] or not np.all(np.isfinite(zmp[k])) or not np.all(np.isfinite(soles[k])):
+            continue  # no ZMP exists (or the state diverged): never a good margin
         if len(legs) == 2:
             hull = convex_hull(np.vstack([place(polys[leg], soles[k, j]) for j, leg in enumerate(LEGS)]))
             p = zmp[k, :2]

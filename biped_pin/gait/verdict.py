@@ -16,6 +16,8 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
   or a foot lands tilted by more than ``Criteria.landing_tilt``.
 
 The first failure in time is the verdict; at equal times the order above decides.
+A run that diverges is ``diverged`` whatever came before (the detail says what
+did): its earlier signals may be the blow-up's first symptoms.
 """
 
 from __future__ import annotations
@@ -163,6 +165,16 @@ def judge(log, criteria: Criteria, contact: bool) -> Verdict:
     first("scuffs", finite & landing, lambda k: f"{log.phase[k][3:]} foot landed tilted {land_tilt[k]:.3f} rad")
     if not fails:
         return Verdict("walks", float("nan"), "")
+    diverged = [f for f in fails if f[2] == "diverged"]
+    if diverged:
+        # A run that diverges is judged diverged: what it showed before may be the
+        # blow-up's first symptoms (a ground that pulls, a sole through the floor).
+        at, _, kind, detail = diverged[0]
+        earlier = [f for f in fails if f[0] < at]
+        if earlier:
+            e = min(earlier)
+            detail += f"; before it, {e[2]} at t = {t[e[0]]:.3f} s ({e[3]})"
+        return Verdict(kind, float(t[at]), detail)
     at, _, kind, detail = min(fails)
     return Verdict(kind, float(t[at]), detail)
 

@@ -132,6 +132,8 @@ class WeldedPlant:
             q, qd = log.q[-1], log.qd[-1]
             if progress is not None:
                 progress(i + 1, len(phases))
+            if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+                break  # the state diverged: the run ends here, the verdict says so
             if i < len(phases) - 1:
                 # Change of base (2.39)-(2.40): the same posture, the other foot as base;
                 # every pitch rate read from the other end of the chain.

@@ -10,6 +10,7 @@ floating-base robot with its own meshes through Pinocchio's MeshcatVisualizer
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,22 @@ def _check(robot, log: WalkLog) -> None:
         raise ViewerError(f"the log is of robot {log.robot!r}, not {robot.name!r}")
 
 
+def displayable(log: WalkLog) -> WalkLog:
+    """The log as the replay shows it: after a divergence each sample holds the last
+    finite pose (a non-finite state cannot be drawn); the failure marker says when.
+    """
+    ok = np.isfinite(log.q).all(axis=1) & np.isfinite(log.landmarks).all(axis=(1, 2)) & np.isfinite(log.zmp).all(axis=1)
+    if ok.all():
+        return log
+    if not ok[0]:
+        raise ViewerError("the log's first sample is not finite: nothing to draw")
+    last = np.maximum.accumulate(np.where(ok, np.arange(ok.size), 0))
+    fields = ("q", "base_placement", "mirrored", "sole_placement", "zmp", "com", "cog_ref", "landmarks")
+    return replace(log, **{f: getattr(log, f)[last] for f in fields})
+
+
 def _draw(backend, robot, log: WalkLog, fps: float) -> None:
+    log = displayable(log)
     if robot.base == "welded":
         draw(backend, walk_frames(robot, log, fps), fps)
         return
