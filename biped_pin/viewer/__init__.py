@@ -34,7 +34,8 @@ def displayable(log: WalkLog) -> WalkLog:
     """The log as the replay shows it: after a divergence each sample holds the last
     finite pose (a non-finite state cannot be drawn); the failure marker says when.
     """
-    ok = np.isfinite(log.q).all(axis=1) & np.isfinite(log.landmarks).all(axis=(1, 2)) & np.isfinite(log.zmp).all(axis=1)
+    ok = np.asarray(np.isfinite(log.q).all(axis=1) & np.isfinite(log.landmarks).all(axis=(1, 2))
+                    & np.isfinite(log.zmp).all(axis=1), dtype=bool)
     if ok.all():
         return log
     if not ok[0]:
