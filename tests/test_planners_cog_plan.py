@@ -70,3 +70,18 @@ def test_nonlinear_plan_is_close_to_linear(pendulum, design, plan):
 
 def test_x0_default_is_the_thesis():
     assert THESIS_X0 == (-0.08, 0.0, -0.01, 0.0)
+
+
+@pytest.mark.parametrize("x0", [THESIS_X0, (-0.05, 0.1, 0.0, 0.0)])
+def test_exact_zero_order_hold_agrees_with_the_rk4_reference(pendulum, design, x0):
+    """The linear model's exact discretisation (a matrix exponential) and RK4 with the
+    input held over each period integrate the same ODE: they differ by RK4's
+    truncation error only, and saturate at the same samples."""
+    ref = plan_cog_x(pendulum, *design, x0=x0, method="rk4")
+    exact = plan_cog_x(pendulum, *design, x0=x0, method="zoh")
+    np.testing.assert_allclose(exact.state, ref.state, atol=1e-8)
+    np.testing.assert_allclose(exact.xdd_cg, ref.xdd_cg, atol=1e-6)
+    assert np.array_equal(exact.saturated, ref.saturated) and exact.saturated.any()
+    assert np.abs(exact.xdd_cg).max() <= 1.0
+    with pytest.raises(BipedError, match="method"):
+        plan_cog_x(pendulum, *design, model="nonlinear", method="zoh")

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import expm
 
 from biped_pin.errors import InvalidDesign
 from biped_pin.planners.lipm import SpringFootPendulum
@@ -94,6 +95,7 @@ def plan_cog_x(
     u_max: float = 1.0,
     estimate0: ArrayLike | None = None,
     model: str = "linear",
+    method: str | None = None,
 ) -> CogPlan:
     """Simulate the closed loop of Fig. 3.8b and return the planned CoG motion.
 
@@ -113,6 +115,10 @@ def plan_cog_x(
         estimate0: Observer's initial estimate. Default: x_cg and xd_cg known
             (forward kinematics gives them), phi and phid zero (not measured).
         model: ``"linear"`` (3.22) or ``"nonlinear"`` (3.9)-(3.10).
+        method: ``"zoh"`` (the linear model's exact zero-order-hold discretisation,
+            a matrix exponential: the default for ``"linear"``) or ``"rk4"`` (the
+            reference, and the only one for ``"nonlinear"``). The two agree to
+            RK4's truncation error (below 1e-9 m at 1 kHz).
 
     Raises:
         InvalidDesign: u_max <= 0, dt not dividing the duration, bad shapes.
@@ -144,19 +150,42 @@ def plan_cog_x(
         x_, e_ = z[:4], z[4:]
         return np.concatenate([f(x_, u), A @ e_ + b * u + ell * (c @ x_ - c @ e_)])
 
+    how = ("zoh" if model == "linear" else "rk4") if method is None else method
+    if how not in ("zoh", "rk4") or (how == "zoh" and model != "linear"):
+        raise InvalidDesign(f"method = {method!r}, expected 'rk4', or 'zoh' with the linear model")
     states = np.empty((n + 1, 4))
     estimates = np.empty((n + 1, 4))
     us = np.empty(n + 1)
     sat = np.zeros(n + 1, dtype=bool)
     z = np.concatenate([x, xh])
-    for i in range(n + 1):
-        u = float(-k @ (z[4:] - target))  # (3.35)
-        if abs(u) >= u_max:
-            u, sat[i] = math.copysign(u_max, u), True
-        states[i], estimates[i], us[i] = z[:4], z[4:], u
-        if i == n:
-            break
-        z = _rk4(joint_rhs, z, u, dt)
+    if how == "zoh":
+        # z' = F z + G u with u held over the period: z(k+1) = Phi z(k) + Gamma u(k),
+        # [Phi Gamma; 0 1] = expm([F G; 0 0] dt), exact for the linear model.
+        F = np.block([[A, np.zeros((4, 4))], [np.outer(ell, c), A - np.outer(ell, c)]])
+        aug = np.zeros((9, 9))
+        aug[:8, :8], aug[:8, 8] = F * dt, np.concatenate([b, b]) * dt
+        E = expm(aug)
+        Phi, Gamma = E[:8, :8], E[:8, 8]
+        kt = float(k @ target)
+        for i in range(n + 1):
+            u = kt - float(k @ z[4:])  # (3.35)
+            if abs(u) >= u_max:
+                u, sat[i] = math.copysign(u_max, u), True
+            us[i] = u
+            if i == n:
+                states[i], estimates[i] = z[:4], z[4:]
+                break
+            states[i], estimates[i] = z[:4], z[4:]
+            z = Phi @ z + Gamma * u
+    else:
+        for i in range(n + 1):
+            u = float(-k @ (z[4:] - target))  # (3.35)
+            if abs(u) >= u_max:
+                u, sat[i] = math.copysign(u_max, u), True
+            states[i], estimates[i], us[i] = z[:4], z[4:], u
+            if i == n:
+                break
+            z = _rk4(joint_rhs, z, u, dt)
     phi = states[:, 2]
     return CogPlan(
         time=np.arange(n + 1, dtype=np.float64) * dt,
