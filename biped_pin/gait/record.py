@@ -17,37 +17,34 @@ from numpy.typing import NDArray
 
 from biped_pin.gait.log import WalkLog
 from biped_pin.gait.verdict import Criteria, friction_needed, judge
-from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, Stance, landmarks
-from biped_pin.kinematics.forward import com_position
+from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, model_landmarks, physical_order
 from biped_pin.robot.interface import LEGS
-from biped_pin.robot.support import convex_hull, directional_margins, place, polygon_margin, to_sole_frame
+from biped_pin.robot.support import convex_hull, directional_margins, place, polygon_margin
 from biped_pin.sim.plant import PlannedPhase, PlantRun, world_points
 
 Array = NDArray[np.float64]
 
 
 def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[str]]:
-    """CoM (N, 3), soles (N, 2, 4, 4), landmarks (N, L, 3) of the thesis robot, world frame."""
+    """CoM (N, 3), soles (N, 2, 4, 4), landmarks (N, L, 3) of the thesis robot, world frame:
+    the model's points per sample, mapped to the world in one batch (mirrored in left stance).
+    """
     n = run.time.size
-    names = list(LANDMARK_NAMES)
-    com, soles, lms = np.empty((n, 3)), np.empty((n, 2, 4, 4)), np.empty((n, len(names), 3))
-    m, d = robot.model, robot.data
-    swing_id = m.getFrameId("swing_sole")
-    for k in range(n):
-        if not np.all(np.isfinite(run.q[k])):
-            com[k], soles[k], lms[k] = np.nan, np.nan, np.nan  # a diverged state has no pose
-            continue
-        stance = Stance(pin.SE3(run.base_placement[k]), "left" if run.mirrored[k] else "right")
-        lm = landmarks(robot, run.q[k], stance)  # runs the forward kinematics
-        lms[k] = [lm[name] for name in names]
-        sw = d.oMf[swing_id]
-        swing = np.eye(4)
-        swing[:3, :3] = stance.rotation_to_world(sw.rotation)
-        swing[:3, 3] = stance.to_world(sw.translation)
-        near, far = (0, 1) if stance.leg == "right" else (1, 0)
-        soles[k, near], soles[k, far] = run.base_placement[k], swing
-        com[k] = stance.to_world(com_position(robot, run.q[k]))
-    return com, soles, lms, names
+    ok = np.isfinite(run.q).all(axis=1)
+    pts, rot, com_m = np.full((n, 10, 3), np.nan), np.full((n, 3, 3), np.nan), np.full((n, 3), np.nan)
+    pts[ok], rot[ok], com_m[ok] = model_landmarks(robot, run.q[ok])  # a diverged state has no pose
+    lms = physical_order(world_points(pts, run.base_placement, run.mirrored), run.mirrored)
+    com = world_points(com_m, run.base_placement, run.mirrored)
+    M = np.diag([1.0, -1.0, 1.0])
+    rot_w = np.where(run.mirrored[:, None, None], M @ rot @ M, rot)
+    swing = np.repeat(np.eye(4)[None], n, axis=0)
+    swing[:, :3, :3] = run.base_placement[:, :3, :3] @ rot_w
+    swing[:, :3, 3] = world_points(pts[:, 9], run.base_placement, run.mirrored)
+    soles = np.empty((n, 2, 4, 4))
+    near = np.where(run.mirrored, 1, 0)
+    soles[np.arange(n), near] = run.base_placement
+    soles[np.arange(n), 1 - near] = swing
+    return com, soles, lms, list(LANDMARK_NAMES)
 
 
 def _floating_kinematics(biped, run: PlantRun) -> tuple[Array, Array, Array, list[str]]:
@@ -76,26 +73,29 @@ def support_margins(biped, phase: NDArray[np.str_], zmp: Array, soles: Array, li
     The support polygon is that of the soles in contact: those whose normal force
     the plant reports positive (``sole_force``), else the phase's (the stance sole
     in single support, both in double support). One sole: in its own frame against
-    its polygon. Two: on the floor against the hull of both.
+    its polygon (all such samples at once). Two: on the floor against the hull of both.
     """
     n = zmp.shape[0]
     out = np.full((3, n), -np.inf)
     polys = {leg: biped.support_polygon(leg) for leg in LEGS}
-    for k in range(n):
-        ph = str(phase[k])
-        legs = list(LEGS) if ph == "ds" else [ph[3:]]
-        if sole_force is not None and np.all(np.isfinite(sole_force[k, :, 2])):
-            legs = [leg for j, leg in enumerate(LEGS) if sole_force[k, j, 2] > CONTACT_FORCE]
-        if not legs or lifted[k] or not np.all(np.isfinite(zmp[k])) or not np.all(np.isfinite(soles[k])):
-            continue  # no ZMP exists (or the state diverged): never a good margin
-        if len(legs) == 2:
-            hull = convex_hull(np.vstack([place(polys[leg], soles[k, j]) for j, leg in enumerate(LEGS)]))
-            p = zmp[k, :2]
-        else:
-            hull = polys[legs[0]]
-            p = to_sole_frame(zmp[k], soles[k, LEGS.index(legs[0])])
-        out[0, k] = polygon_margin(p, hull)
-        out[1, k], out[2, k] = directional_margins(p, hull)
+    touch = np.zeros((n, 2), dtype=bool)
+    touch[:, 0] = (phase == "ds") | (phase == "ss-right")
+    touch[:, 1] = (phase == "ds") | (phase == "ss-left")
+    if sole_force is not None:
+        known = np.isfinite(sole_force[:, :, 2]).all(axis=1)
+        touch[known] = sole_force[known, :, 2] > CONTACT_FORCE
+    valid = ~np.asarray(lifted, dtype=bool) & np.isfinite(zmp).all(axis=1) & np.isfinite(soles).all(axis=(1, 2, 3))
+    for j, leg in enumerate(LEGS):
+        sel = valid & touch[:, j] & ~touch[:, 1 - j]
+        if sel.any():
+            T = soles[sel, j]
+            p = np.einsum("ni,nij->nj", zmp[sel] - T[:, :3, 3], T[:, :3, :3])[:, :2]  # in the sole's frame
+            out[0, sel] = polygon_margin(p, polys[leg])
+            out[1, sel], out[2, sel] = directional_margins(p, polys[leg])
+    for k in np.flatnonzero(valid & touch.all(axis=1)):
+        hull = convex_hull(np.vstack([place(polys[leg], soles[k, j]) for j, leg in enumerate(LEGS)]))
+        out[0, k] = polygon_margin(zmp[k, :2], hull)
+        out[1, k], out[2, k] = directional_margins(zmp[k, :2], hull)
     return out[0], out[1], out[2]
 
 

@@ -136,6 +136,44 @@ def landmarks(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> dict[str
     return {k: stance.to_world(model_points[k]) for k in LANDMARK_NAMES}
 
 
+_MODEL_FRAMES = ("stance_sole", "stance_shin", "stance_thigh", "pelvis", None, "torso_cog", "swing_thigh", "swing_shin",
+                 "swing_foot", "swing_sole")
+_LEFT_STANCE_ORDER = [9, 8, 7, 6, 4, 5, 3, 2, 1, 0]  # model points in LANDMARK_NAMES order, left leg in support
+
+
+def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array, Array]:
+    """The landmarks of :func:`landmarks` for many configurations, in the model's frame
+    (the stance sole): points (N, 10, 3) in the order of :data:`_MODEL_FRAMES` (stance
+    leg first), the swing sole's rotation (N, 3, 3), and the whole-body CoM (N, 3) [m].
+    """
+    from biped_pin.kinematics.forward import com_position
+
+    QQ = np.asarray(Q, dtype=float)
+    m, d = robot.model, robot.data
+    ids = [m.getFrameId(f) if f is not None else -1 for f in _MODEL_FRAMES]
+    pelvis, swing = m.getFrameId("pelvis"), m.getFrameId("swing_sole")
+    l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
+    centre = np.array([0.0, l3, 0.0])
+    pts, rot, com = np.empty((len(QQ), 10, 3)), np.empty((len(QQ), 3, 3)), np.empty((len(QQ), 3))
+    for k, q in enumerate(QQ):
+        com[k] = com_position(robot, q)  # forward kinematics of the joints
+        pin.updateFramePlacements(m, d)
+        for j, fid in enumerate(ids):
+            pts[k, j] = d.oMf[fid].translation if fid >= 0 else d.oMf[pelvis].act(centre)
+        rot[k] = d.oMf[swing].rotation
+    return pts, rot, com
+
+
+def physical_order(points: Array, mirrored: ArrayLike) -> Array:
+    """Model-ordered landmark points (N, 10, 3) reordered as :data:`LANDMARK_NAMES`
+    (physical legs), per sample: the left leg in support swaps the legs' roles.
+    """
+    out = np.asarray(points).copy()
+    left = np.asarray(mirrored, dtype=bool)
+    out[left] = out[left][:, _LEFT_STANCE_ORDER]
+    return out
+
+
 def com_shift_at_swap(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> tuple[Array, float]:
     """World shift of the whole-body centre of mass caused by a swap [m].
 
