@@ -112,16 +112,25 @@ def main() -> None:
     rows.append(("biped-pin, 2 s step", t2, 2.0))
     rows.append(("biped-pin, 4 steps (8 s)", t8, 8.0))
     rows.append(("naive loop (per-tick IK, C matrix, solve), 2 s", tn, 2.0))
+    from biped_pin import walk
+
+    te = median_time(lambda: walk(robot, 4), 3)
+    rows.append(("walk(load_robot(), 4) end to end: plan, IK, sim, log (10 s)", te, 10.0))
     mj = mujoco_runner(jt)
+    tm10 = None
     if mj is not None:
         tm = median_time(lambda: mj(1), 5)
+        tm10 = median_time(lambda: mj(5), 3)
         rows.append(("MuJoCo mj_step RK4, same law from Python, 2 s", tm, 2.0))
+        rows.append(("MuJoCo mj_step RK4, same law from Python, 10 s", tm10, 10.0))
         print(f"MuJoCo run tracks the references: final joint error {mj(1):.1e} rad")
     print(f"machine: {platform.machine()}, CPython {platform.python_version()}, pinocchio {pin.__version__}")
     base = t2 / 2.0
     for name, t, sim in rows:
-        print(f"{name:<52}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:6.1f} ms per simulated s, "
+        print(f"{name:<62}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:6.1f} ms per simulated s, "
               f"{(t / sim) / base:5.2f} x biped-pin)")
+    if tm10 is not None:
+        print(f"end-to-end walk / MuJoCo-from-Python on the same 10 s: {te / tm10:.2f} (issue target 0.5)")
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter
 from biped_pin.robot.registry import FloatingBiped as Biped
+from biped_pin.sim.wrench_qp import sole_constraints, split
 
 Array = NDArray[np.float64]
 
@@ -58,7 +59,7 @@ class ConstrainedRun:
 def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, plan_a: Array,
                    plan_sides: Sequence[tuple[str, ...]], kp: float = 400.0, kv: float = 40.0, dt: float = 1e-3,
                    rotors: bool = True, baumgarte: tuple[float, float] = (100.0, 20.0),
-                   armature: Array | None = None) -> ConstrainedRun:
+                   armature: Array | None = None, wrench: str = "qp", friction: float = 1.0) -> ConstrainedRun:
     """Track a planned motion in closed loop.
 
     Args:
@@ -75,6 +76,10 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
         armature: Or give the reflected rotor inertias r^2 Jm of the actuated
             joints yourself [kg m^2] (nv - 6 values); overrides ``rotors``.
         baumgarte: (Kp, Kd) of the contact drift correction [1/s^2, 1/s].
+        wrench: How double support splits torques and sole wrenches: ``"qp"``
+            (unilateral, inside the friction pyramid and with the CoP in each sole,
+            :mod:`biped_pin.sim.wrench_qp`) or ``"lstsq"`` (minimum norm).
+        friction: The floor's friction coefficient for the QP's pyramid.
     """
     if not b.spec.floating:
         raise InvalidParameter(f"{b.spec.name}: simulate_biped is for floating-base bipeds")
@@ -96,6 +101,11 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     S_T = np.zeros((m.nv, n_act))
     S_T[6:] = np.eye(n_act)
     prox = pin.ProximalSettings(1e-12, 1e-10, 10)
+    if wrench not in ("qp", "lstsq"):
+        raise InvalidParameter(f"wrench = {wrench!r}, expected 'qp' or 'lstsq'")
+    extent = [(*(lambda P: (P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()))(b.support_polygon(s)),)
+              for s in ("right", "left")]
+    G_ds, h_ds = sole_constraints(extent, friction, n_act)
 
     # The plan's velocities and accelerations at its own samples (central
     # differences), interpolated linearly between them: second differences of
@@ -146,7 +156,10 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
         a_star = ar + kv * (vr - v) + kp * pin.difference(m, q, qr)
         pin.computeAllTerms(m, d, q, v)
         J = np.vstack([pin.getFrameJacobian(m, d, fid[s], pin.ReferenceFrame.LOCAL) for s in sides])
-        x = np.linalg.lstsq(np.hstack([S_T, J.T]), d.M @ a_star + d.nle, rcond=None)[0]
+        Aw, bw = np.hstack([S_T, J.T]), d.M @ a_star + d.nle
+        x = split(Aw, bw, G_ds, h_ds) if wrench == "qp" and len(sides) == 2 else None
+        if x is None:  # single support (a unique split), or no split meets the constraints
+            x = np.linalg.lstsq(Aw, bw, rcond=None)[0]
         tau = x[:n_act]
         a = pin.constraintDynamics(m, d, q, v, S_T @ tau, models, datas, prox)
         # The contact wrenches (LOCAL at each sole) to the world, about the origin.

@@ -149,14 +149,17 @@ class ConstrainedPlant:
         kp, kv: Gains of the contact-consistent computed torque [1/s^2, 1/s].
         rotors: Keep the SRDF's reflected rotor inertias.
         baumgarte: (Kp, Kd) of the contact drift correction [1/s^2, 1/s].
+        wrench: The double-support split: ``"qp"`` (feasible wrenches) or ``"lstsq"``.
+        friction: The floor's friction coefficient (the QP's pyramid).
     """
 
     name = "constrained"
     bases = ("floating",)
 
     def __init__(self, kp: float = 400.0, kv: float = 40.0, rotors: bool = True,
-                 baumgarte: tuple[float, float] = (100.0, 20.0)):
+                 baumgarte: tuple[float, float] = (100.0, 20.0), wrench: str = "qp", friction: float = 1.0):
         self.kp, self.kv, self.rotors, self.baumgarte = kp, kv, rotors, baumgarte
+        self.wrench, self.friction = wrench, friction
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
@@ -175,7 +178,8 @@ class ConstrainedPlant:
         which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
         sim = simulate_biped(biped, plan_time, plan_q, plan_v, plan_a, [sides[i] for i in which], kp=self.kp,
-                             kv=self.kv, dt=dt, rotors=self.rotors, baumgarte=self.baumgarte)
+                             kv=self.kv, dt=dt, rotors=self.rotors, baumgarte=self.baumgarte, wrench=self.wrench,
+                             friction=self.friction)
         step = float(plan_time[1] - plan_time[0])
         idx = np.minimum(((sim.time - plan_time[0]) / step + 1e-9).astype(int), plan_time.size - 1)
         n = sim.time.size
@@ -261,6 +265,8 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
         from biped_pin.sim.contact import ContactPlant
 
         plant = ContactPlant(plant.split("-")[1], friction)  # type: ignore[assignment]
+    if plant == "constrained":
+        plant = ConstrainedPlant(friction=friction)  # type: ignore[assignment]
     p = PLANTS[plant]() if isinstance(plant, str) and plant in PLANTS else plant
     if isinstance(p, str):
         raise InvalidParameter(f"plant = {plant!r}, expected one of {sorted(PLANTS) + list(CONTACT_PLANTS)}")

@@ -1,0 +1,73 @@
+"""The torques and contact wrenches of contact-consistent computed torque, by a small QP.
+
+Computed torque on a robot whose feet are held asks for the actuated torques tau
+and the soles' wrenches lambda that realise a desired acceleration a*:
+
+    M a* + h = S^T tau + J^T lambda.
+
+In single support the split is unique. In double support it is not, and the
+minimum-norm least-squares answer may ask a sole to pull, to rub harder than
+friction allows, or to press outside itself. Here the split is the QP
+
+    min ||S^T tau + J^T lambda - (M a* + h)||^2 + eps ||(tau, lambda)||^2
+
+subject to, for each sole (its wrench (f, m) in its own frame, LOCAL): f_z >= 0,
+|f_x|, |f_y| <= mu / sqrt(2) f_z (the friction cone's inscribed pyramid), and
+the centre of pressure inside the sole's support rectangle, |m_x| <= (W/2) f_z,
+|m_y| <= (L/2) f_z (the rectangle spanned by its support polygon about the sole
+frame). Solved by qpsolvers with DAQP.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.errors import ModelLoadError
+
+Array = NDArray[np.float64]
+
+REGULARISATION = 1e-9  # eps: picks the smallest (tau, lambda) among the equally good splits
+
+
+def sole_constraints(extent: Sequence[tuple[float, float, float, float]], mu: float, n_act: int) -> tuple[Array, Array]:
+    """(G, h) of G x <= h for x = (tau, lambda_1, ..., lambda_k): unilateral force, the
+    friction pyramid and the CoP in each sole. ``extent`` is (x_min, x_max, y_min,
+    y_max) of each sole's support polygon in its frame [m].
+    """
+    rows = []
+    k = len(extent)
+    c = mu / math.sqrt(2.0)
+    for i, (x0, x1, y0, y1) in enumerate(extent):
+        base = n_act + 6 * i
+        fx, fy, fz, mx, my = base, base + 1, base + 2, base + 3, base + 4
+
+        def row(entries: dict[int, float]) -> Array:
+            r = np.zeros(n_act + 6 * k)
+            for j, v in entries.items():
+                r[j] = v
+            return r
+
+        rows += [row({fz: -1.0}),  # f_z >= 0
+                 row({fx: 1.0, fz: -c}), row({fx: -1.0, fz: -c}), row({fy: 1.0, fz: -c}), row({fy: -1.0, fz: -c}),
+                 # CoP: p_x = -m_y / f_z in [x0, x1], p_y = m_x / f_z in [y0, y1]
+                 row({my: -1.0, fz: -x1}), row({my: 1.0, fz: x0}), row({mx: 1.0, fz: -y1}), row({mx: -1.0, fz: y0})]
+    G = np.array(rows)
+    return G, np.zeros(len(rows))
+
+
+def split(A: Array, b: Array, G: Array, h: Array) -> Array | None:
+    """argmin ||A x - b||^2 + eps ||x||^2 subject to G x <= h; None if infeasible."""
+    try:
+        from qpsolvers import solve_qp
+    except ImportError as exc:
+        raise ModelLoadError("qpsolvers is not installed (pip install 'qpsolvers[daqp]')") from exc
+    P = A.T @ A + REGULARISATION * np.eye(A.shape[1])
+    q = -A.T @ b
+    return solve_qp(P, q, G, h, solver="daqp")
+
+
+__all__ = ["REGULARISATION", "sole_constraints", "split"]
