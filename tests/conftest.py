@@ -59,3 +59,11 @@ def design(pendulum):
 @pytest.fixture(scope="session")
 def plan(pendulum, design):
     return plan_cog_x(pendulum, *design)
+
+
+@pytest.fixture(scope="session")
+def walk4(robot):
+    """The default 4-step thesis walk (computed torque, welded plant), computed once."""
+    from biped_pin import walk
+
+    return walk(robot, 4)

@@ -212,3 +212,28 @@ def test_a_huge_grid_is_refused_before_it_is_built(tmp_path):
     with pytest.raises(InvalidParameter, match="1e\\+09 samples, more than 100000"):
         expand(space)
     assert len(expand({"stride": [0.2, 0.3]}, max_samples=2)) == 2
+
+
+def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
+    import signal
+    import time
+
+    space = tmp_path / "eight-kill.toml"
+    space.write_text('[grid]\nstride = [0.2, 0.25, 0.3, 0.35]\ncontroller = ["ct", "pd"]\n[fixed]\nn_steps = 1\n')
+    out = tmp_path / "x.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(7.0)
+    children = subprocess.run(["ps", "--ppid", str(proc.pid), "-o", "pid="], capture_output=True, text=True).stdout.split()
+    assert children  # the pool's workers
+    import os
+
+    os.kill(int(children[0]), signal.SIGKILL)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1, err
+    assert len(err.strip().splitlines()) == 1 and "worker process died" in err and "resume" in err
+    assert (tmp_path / "x.csv.partial.jsonl").exists() and not out.exists()
+    deadline = time.time() + 5
+    while _processes_with(space.name) and time.time() < deadline:
+        time.sleep(0.2)
+    assert _processes_with(space.name) == []

@@ -8,11 +8,6 @@ from biped_pin.gait.params import steps_for_distance
 from biped_pin.gait.state_machine import StepStateMachine
 
 
-@pytest.fixture(scope="module")
-def walk4(robot):
-    return walk(robot, 4)
-
-
 @pytest.mark.parametrize("n, expected", [
     (1, [0, 1, 2, 3, 0]),
     (2, [0, 1, 2, 4, 5, 6, 0]),
