@@ -150,17 +150,31 @@ def _processes_with(text: str) -> list[str]:
     return [line for line in out.splitlines() if text in line and "ps -ewwo" not in line]
 
 
+# 16 two-step walks: far longer (tens of seconds on two workers) than the tests wait before stopping them.
+SIXTEEN = ('[grid]\nstride = [0.2, 0.22, 0.24, 0.26, 0.28, 0.3, 0.32, 0.34]\ncontroller = ["ct", "pd"]\n'
+           '[fixed]\nn_steps = 2\n')
+
+
+def _wait_for_workers(name: str, timeout: float = 30.0) -> None:
+    """Until the sweep and its two pool workers are running (bounded in time)."""
+    import time
+
+    deadline = time.time() + timeout
+    while len(_processes_with(name)) < 3:
+        assert time.time() < deadline, "the sweep's workers did not start"
+        time.sleep(0.1)
+
+
 @pytest.mark.parametrize("how", ["SIGINT", "SIGTERM", "SIGKILL"])
 def test_a_stopped_pool_sweep_exits_and_leaves_no_worker(tmp_path, how):
     import signal
     import time
 
-    space = tmp_path / f"eight-{how}.toml"
-    space.write_text('[grid]\nstride = [0.2, 0.25, 0.3, 0.35]\ncontroller = ["ct", "pd"]\n[fixed]\nn_steps = 1\n')
+    space = tmp_path / f"sixteen-{how}.toml"
+    space.write_text(SIXTEEN)
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
                              str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(7.0)
-    assert len(_processes_with(space.name)) >= 3  # the sweep and its two workers are running
+    _wait_for_workers(space.name)
     proc.send_signal(getattr(signal, how))
     _, err = proc.communicate(timeout=60)  # no hang
     assert proc.returncode == {"SIGINT": 130, "SIGTERM": 143, "SIGKILL": -9}[how], err
@@ -218,12 +232,13 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
     import signal
     import time
 
-    space = tmp_path / "eight-kill.toml"
-    space.write_text('[grid]\nstride = [0.2, 0.25, 0.3, 0.35]\ncontroller = ["ct", "pd"]\n[fixed]\nn_steps = 1\n')
+    space = tmp_path / "sixteen-kill.toml"
+    space.write_text(SIXTEEN)
     out = tmp_path / "x.csv"
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(7.0)
+    _wait_for_workers(space.name)
+    time.sleep(1.0)  # the workers are busy with their first walks
     children = subprocess.run(["ps", "--ppid", str(proc.pid), "-o", "pid="], capture_output=True, text=True).stdout.split()
     assert children  # the pool's workers
     import os
