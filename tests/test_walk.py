@@ -187,3 +187,13 @@ def test_a_crushing_torso_diverges_and_says_so():
     p = THESIS_PARAMS
     log = walk(load_robot(params=replace(p, torso=replace(p.torso, mass=1e6))), 1)
     assert log.verdict == "diverged" and log.verdict_time < 0.1
+
+
+def test_the_swing_foot_lands_softly_where_the_plan_says(walk4):
+    """The swing references end at rest (the quintic blend (3.37) has zero rate at its
+    ends), so with computed torque every touchdown is slower than 1 mm/s; 4 steps make
+    4 touchdowns, the left foot first."""
+    downs = walk4.touchdowns()
+    assert [leg for _, leg, _ in downs] == ["left", "right", "left", "right"]
+    assert [t for t, _, _ in downs] == pytest.approx([2.0, 4.0, 6.0, 8.0])
+    assert max(float(np.linalg.norm(v)) for _, _, v in downs) < 1e-3

@@ -137,6 +137,24 @@ class WalkLog:
         """The leg in single support per sample (``"right"``, ``"left"``; ``""`` in double support)."""
         return np.array([p[3:] if p.startswith("ss-") else "" for p in self.phase])
 
+    def touchdowns(self) -> list[tuple[float, str, Array]]:
+        """(time [s], leg, world velocity [m/s] (3,)) of each swing sole as it lands: its
+        velocity over the last two samples before it becomes a stance sole (or enters
+        double support), by differences of the logged sole positions.
+        """
+        out = []
+        j_of = {"right": 0, "left": 1}
+        for k in np.flatnonzero(self.phase[1:] != self.phase[:-1]) + 1:
+            before, after = str(self.phase[k - 1]), str(self.phase[k])
+            if not before.startswith("ss-") or k < 2:
+                continue
+            swing = "left" if before == "ss-right" else "right"
+            if after not in ("ds", f"ss-{swing}"):
+                continue
+            p = self.sole_placement[k - 2:k, j_of[swing], :3, 3]
+            out.append((float(self.time[k - 1]), swing, (p[1] - p[0]) / float(self.time[k - 1] - self.time[k - 2])))
+        return out
+
     def tracking_error(self) -> Array:
         """q - q_ref per sample on the joints (the base excluded) [rad], (N, nu)."""
         nu = self.tau.shape[1]
