@@ -240,3 +240,18 @@ def test_ctrl_c_while_starting_is_no_traceback(tmp_path):
     assert proc.returncode in (130, -signal.SIGINT), err
     assert "Traceback" not in err and len(err.strip().splitlines()) <= 1
     assert not (tmp_path / "o").exists()
+
+
+def test_an_unwritable_output_folder_is_refused_up_front(tmp_path, monkeypatch, capsys):
+    """As root every folder is writable, so a real read-only folder cannot be made here;
+    the check the command line runs before any work is os.access, refused here."""
+    import os
+
+    from biped_pin.cli.common import output_folder
+
+    monkeypatch.setattr(os, "access", lambda path, mode: False)
+    with pytest.raises(SystemExit) as info:
+        output_folder(str(tmp_path / "out"), "--out")
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "argument --out" in err and "is not writable" in err and len(err.strip().splitlines()) == 1

@@ -123,11 +123,14 @@ def test_the_thesis_walk_in_each_contact_plant(thesis):
     assert spatial.verdict_time < 1.0
 
 
-def test_computed_torque_diverges_on_a_compliant_floor(thesis):
+def test_computed_torque_diverges_on_a_compliant_floor(thesis, tmp_path, monkeypatch):
     """The thesis's computed torque (100 rad/s) through a 0.25 kg foot that the floor
-    holds by contact alone: within milliseconds its ankle torque tips the foot."""
+    holds by contact alone: within milliseconds its ankle torque tips the foot. MuJoCo's
+    instability warnings write no MUJOCO_LOG.TXT where the user runs."""
+    monkeypatch.chdir(tmp_path)
     log = walk(thesis, 1, controller="ct", plant="contact-planar")
     assert log.verdict in ("diverged", "tips") and log.verdict_time < 0.05
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_yet(thesis):

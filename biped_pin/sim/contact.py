@@ -100,6 +100,19 @@ class ContactPlant:
 
         if isinstance(controller, str):
             raise InvalidParameter("the contact plant takes a Controller; the engine resolves names")
+        previous = mujoco.get_mju_user_warning()
+        # MuJoCo reports an unstable simulation by writing MUJOCO_LOG.TXT into the current
+        # folder; the run's own state says it (the verdict: diverged), so nothing is written.
+        mujoco.set_mju_user_warning(lambda text: None)
+        try:
+            return self._run(biped, phases, controller, motors, dt, progress)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+
+    def _run(self, biped, phases: Sequence[PlannedPhase], controller: Controller,
+             motors: MotorBank | None, dt: float, progress: Progress) -> PlantRun:
+        import mujoco
+
         bank = MotorBank() if motors is None else motors
         model, data, gV = self.build(biped, bank, dt)
         nroot = 3 if self.mode == "planar" else 7
