@@ -276,17 +276,15 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
 
 
 def world_points(points: Array, base_placement: Array, mirrored: NDArray[np.bool_]) -> Array:
-    """Points in the base frame (N, ..., 3) to the world, sample by sample [m]."""
-    P = np.asarray(points, dtype=float)
-    flip = np.where(np.asarray(mirrored)[:, None], -1.0, 1.0)
-    shape = (P.shape[0],) + (1,) * (P.ndim - 2) + (3,)
-    sign = np.ones((P.shape[0], 3))
-    sign[:, 1] = flip[:, 0]
-    Pm = P * sign.reshape(shape)
+    """Points in the base frame (N, ..., 3) to the world, sample by sample [m]: y negated
+    where the model is mirrored (left stance), then the base's placement.
+    """
+    P = np.array(points, dtype=float)
+    P[..., 1] *= np.where(mirrored, -1.0, 1.0).reshape((-1,) + (1,) * (P.ndim - 2))
     R, t = base_placement[:, :3, :3], base_placement[:, :3, 3]
     if P.ndim == 2:
-        return np.einsum("nij,nj->ni", R, Pm) + t
-    return np.einsum("nij,nkj->nki", R, Pm) + t[:, None, :]
+        return np.einsum("nij,nj->ni", R, P) + t
+    return np.einsum("nij,nkj->nki", R, P) + t[:, None, :]
 
 
 __all__ = ["CONTACT_PLANTS", "PLANTS", "ConstrainedPlant", "IdealPlant", "PlannedPhase", "Plant", "PlantRun",
