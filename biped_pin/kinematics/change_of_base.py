@@ -108,32 +108,13 @@ LANDMARK_NAMES = ("right_sole", "right_ankle", "right_knee", "right_hip", "pelvi
 
 def landmarks(robot: pin.RobotWrapper, q: ArrayLike, stance: Stance) -> dict[str, Array]:
     """World positions [m] of the physical joints, soles and torso point, keyed by
-    physical name (``"right_knee"``, ``"left_sole"``, ``"torso_point"``, ...).
+    physical name (``"right_knee"``, ``"left_sole"``, ``"torso_point"``, ...): one sample
+    of :func:`model_landmarks`, placed by the stance.
     """
-    qv = vector(q, "q")
-    m, d = robot.model, robot.data
-    pin.framesForwardKinematics(m, d, qv)
-    near = "right" if stance.leg == "right" else "left"
-    far = "left" if near == "right" else "right"
-
-    def at(frame: str) -> Array:
-        return np.array(d.oMf[m.getFrameId(frame)].translation)
-
-    l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
-    pelvis_centre = np.array(d.oMf[m.getFrameId("pelvis")].act(np.array([0.0, l3, 0.0])))
-    model_points = {
-        f"{near}_sole": at("stance_sole"),
-        f"{near}_ankle": at("stance_shin"),
-        f"{near}_knee": at("stance_thigh"),
-        f"{near}_hip": at("pelvis"),
-        "pelvis_centre": pelvis_centre,
-        "torso_point": at("torso_cog"),
-        f"{far}_hip": at("swing_thigh"),
-        f"{far}_knee": at("swing_shin"),
-        f"{far}_ankle": at("swing_foot"),
-        f"{far}_sole": at("swing_sole"),
-    }
-    return {k: stance.to_world(model_points[k]) for k in LANDMARK_NAMES}
+    points = stance.to_world(model_landmarks(robot, vector(q, "q")[None])[0][0])
+    if stance.mirrored:
+        points = points[_LEFT_STANCE_ORDER]
+    return dict(zip(LANDMARK_NAMES, points))
 
 
 _MODEL_FRAMES = ("stance_sole", "stance_shin", "stance_thigh", "pelvis", None, "torso_cog", "swing_thigh", "swing_shin",
