@@ -49,7 +49,7 @@ def test_same_rigid_bodies_as_pinocchio(thesis, mode):
         data.qvel[model.nv - 7:] = v
         mujoco.mj_forward(model, data)
         M = np.zeros((model.nv, model.nv))
-        mujoco.mj_fullM(model, M, data.qM) if False else mujoco.mj_fullM(model, data, M)
+        mujoco.mj_fullM(model, data, M)
         H = pin.crba(thesis.model, thesis.model.createData(), q)
         H = np.triu(H) + np.triu(H, 1).T
         np.testing.assert_allclose(M[-7:, -7:], H, atol=2e-9)
