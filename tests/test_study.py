@@ -179,7 +179,7 @@ def test_a_stopped_pool_sweep_exits_and_leaves_no_worker(tmp_path, how):
     _, err = proc.communicate(timeout=60)  # no hang
     assert proc.returncode == {"SIGINT": 130, "SIGTERM": 143, "SIGKILL": -9}[how], err
     if how != "SIGKILL":
-        assert len(err.strip().splitlines()) == 1 and "no partial output" in err
+        assert len(err.strip().splitlines()) == 1 and "no table was written" in err and "resume" in err
     deadline = time.time() + 5
     while _processes_with(space.name) and time.time() < deadline:
         time.sleep(0.2)

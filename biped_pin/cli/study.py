@@ -8,7 +8,7 @@ import sys
 from concurrent.futures import BrokenExecutor
 from pathlib import Path
 
-from biped_pin.cli.common import output_file, usage
+from biped_pin.cli.common import Terminated, output_file, usage
 
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
 
@@ -64,6 +64,11 @@ def sweep_verb(args: argparse.Namespace) -> int:
         print(f"biped-pin: error: a worker process died ({type(exc).__name__}); the walks finished so far are kept "
               f"in {store}; run the same command again to resume", file=sys.stderr)
         return 1
+    except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Terminated): no table, the resume file stays
+        kept = f"the walks finished so far are kept in {store}" if store.exists() else "no walk had finished"
+        print(f"biped-pin: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}; no table was "
+              f"written; {kept}; run the same command again to resume", file=sys.stderr)
+        return 143 if isinstance(exc, Terminated) else 130
     finally:
         if client is not None:
             client.close()
