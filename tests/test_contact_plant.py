@@ -163,3 +163,28 @@ def test_a_torso_out_of_its_band_is_a_fall(thesis):
     lms[log.time >= 1.0, i, 2] *= 0.4
     v = judge(replace(log, landmarks=lms), Criteria(plane="sagittal"), contact=False)
     assert v.kind == "falls" and v.time == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_left_distribution_is_the_left_stance_models_body(thesis, seed):
+    """MuJoCo's whole-body CoM at a posture, with ``distribution="left"``, is where the
+    thesis's model with the left leg in support puts it (the swapped configuration,
+    (2.39)-(2.40), mirrored), and with ``"right"`` where the right-stance model does;
+    the two differ by the swap's CoM shift (section 2.5's two CoG placements)."""
+    from biped_pin.kinematics.change_of_base import RIGHT_STANCE_AT_ORIGIN, com_shift_at_swap, swap_support
+    from biped_pin.kinematics.forward import com_position
+
+    rng = np.random.default_rng(seed)
+    q = thesis.q0 + rng.uniform(-0.3, 0.3, 7)
+    q2, s2 = swap_support(thesis, q, RIGHT_STANCE_AT_ORIGIN)
+    expected = {"right": com_position(thesis, q), "left": s2.to_world(com_position(thesis, q2))}
+    for dist, com in expected.items():
+        model, data, _ = ContactPlant("3d", distribution=dist).build(thesis, MotorBank(), 1e-3)
+        data.qpos[:] = 0.0
+        data.qpos[3] = 1.0
+        data.qpos[7:] = q
+        mujoco.mj_forward(model, data)
+        np.testing.assert_allclose(data.subtree_com[model.body("base").id], com, atol=1e-12)
+    shift, _ = com_shift_at_swap(thesis, q, RIGHT_STANCE_AT_ORIGIN)
+    assert np.linalg.norm(shift) > 1e-4  # the two bodies are different robots
+    np.testing.assert_allclose(expected["left"] - expected["right"], shift, atol=1e-12)

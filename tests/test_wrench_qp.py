@@ -49,3 +49,28 @@ def test_a_demand_beyond_the_support_is_not_split_into_a_pulling_foot():
     edge[2], edge[3] = W, 0.05 * W
     assert np.all(G @ edge <= 1e-9)
     assert np.linalg.norm(A @ x - b) <= np.linalg.norm(A @ edge - b) + 1e-9
+
+
+def test_a_lateral_shift_moves_load_between_the_feet_before_it_moves_a_cop():
+    """The ZMP 5 cm toward the left foot of two feet 0.24 m apart. Statics allows any
+    mix of load transfer and ankle moments; with equal weights the tie-break takes
+    mostly moments (both CoPs near an edge, feet about to roll on a real floor). With
+    the moments weighed on MOMENT_LEVER the split is, to within 1 %, load transfer with
+    centred CoPs: f_left = W (0.12 + 0.05) / 0.24."""
+    from biped_pin.sim.wrench_qp import regularisation_weights
+
+    A = two_feet(np.array([0.0, 0.12, 0.0]), np.array([0.0, -0.12, 0.0]))
+    W = 300.0
+    b = np.array([0.0, 0.0, W, 0.05 * W, 0.0, 0.0])
+    G, h = sole_constraints([SOLE, SOLE], mu=0.8, n_act=0)
+    plain = split(A, b, G, h)
+    weighed = split(A, b, G, h, regularisation_weights(0, 2))
+    for x in (plain, weighed):
+        np.testing.assert_allclose(A @ x, b, atol=1e-6)
+
+    def cop_y(x):
+        return np.array([x[3] / x[2], x[9] / x[8]])  # p_y = m_x / f_z, about each sole
+
+    assert np.abs(cop_y(plain)).max() > 0.02  # moments do most of the shift
+    assert weighed[2] == pytest.approx(W * 0.17 / 0.24, abs=0.01 * W)
+    assert np.abs(cop_y(weighed)).max() < 0.001

@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plant", default=None,
                    choices=["welded", "constrained", "ideal", "contact-planar", "contact-3d"],
                    help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
-                        "default), ideal, contact-planar, contact-3d (MuJoCo)")
+                        "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
     p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
                    help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "

@@ -47,6 +47,9 @@ class WalkLog:
         ground_force: Total ground force on the robot, world [N], (N, 3).
         sole_force: The ground force on each sole, right then left, world [N], (N, 2, 3)
             (NaN where the plant cannot split it).
+        sole_cop: Each sole's own centre of pressure on the floor, right then left,
+            world [m], (N, 2, 3): in double support, where each foot presses; NaN
+            where that sole does not press or the plant cannot split the wrench.
         zmp: The ZMP on the floor, world [m], (N, 3).
         zmp_margin: Signed distance of the ZMP inside the real support polygon
             (the stance sole's, or the hull of both in double support) [m], (N,).
@@ -87,6 +90,7 @@ class WalkLog:
     sole_placement: Array
     ground_force: Array
     sole_force: Array
+    sole_cop: Array
     zmp: Array
     zmp_margin: Array
     sagittal_margin: Array

@@ -126,7 +126,7 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
         robot=biped.name, controller=controller, plant=plant, time=run.time, q=run.q, qd=run.qd, q_ref=run.q_ref,
         tau=run.tau, voltage=run.voltage, current=run.current, phase=phase, state=state,
         step_index=idx.astype(np.int64), base_placement=run.base_placement, mirrored=run.mirrored,
-        sole_placement=soles, ground_force=run.ground_force, sole_force=run.sole_force, zmp=run.zmp,
+        sole_placement=soles, ground_force=run.ground_force, sole_force=run.sole_force, sole_cop=run.sole_cop, zmp=run.zmp,
         zmp_margin=zm, sagittal_margin=sm,
         lateral_margin=lm, lifted=run.lifted, com=com, cog_ref=cog_ref, landmark_names=np.array(names),
         landmarks=lms, transitions=np.array(transitions, dtype=float).reshape(-1, 3),

@@ -25,9 +25,9 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
+from biped_pin.control.whole_body import ContactConsistentCT, PlanReference
 from biped_pin.errors import InvalidParameter
 from biped_pin.robot.registry import FloatingBiped as Biped
-from biped_pin.sim.wrench_qp import sole_constraints, split
 
 Array = NDArray[np.float64]
 
@@ -41,6 +41,7 @@ class ConstrainedRun:
         tau: actuated joint torques [N m] (N, nv - 6).
         force: total contact force on the robot, world [N] (N, 3).
         sole_force: the contact force on each sole, right then left, world [N] (N, 2, 3).
+        sole_cop: each sole's centre of pressure on the floor, world [m] (N, 2, 3); NaN off contact.
         zmp: ZMP of the contact wrenches on the floor [m] (N, 2).
         error: max |q - q_ref| over the joints and the base [rad or m] (N,).
     """
@@ -52,6 +53,7 @@ class ConstrainedRun:
     tau: Array
     force: Array
     sole_force: Array
+    sole_cop: Array
     zmp: Array
     error: Array
 
@@ -97,28 +99,11 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     if ratio < 1 or abs(ratio * dt - step) > 1e-9:
         raise InvalidParameter(f"dt = {dt} s must divide the plan's sample period {step} s")
     fid = {"right": m.getFrameId(b.spec.right_sole), "left": m.getFrameId(b.spec.left_sole)}
-    n_act = m.nv - 6
-    S_T = np.zeros((m.nv, n_act))
-    S_T[6:] = np.eye(n_act)
+    law = ContactConsistentCT(b, m, kp, kv, wrench, friction)
+    n_act, S_T = law.n_act, law.S_T
     prox = pin.ProximalSettings(1e-12, 1e-10, 10)
-    if wrench not in ("qp", "lstsq"):
-        raise InvalidParameter(f"wrench = {wrench!r}, expected 'qp' or 'lstsq'")
-    extent = [(*(lambda P: (P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()))(b.support_polygon(s)),)
-              for s in ("right", "left")]
-    G_ds, h_ds = sole_constraints(extent, friction, n_act)
 
-    # The plan's velocities and accelerations at its own samples (central
-    # differences), interpolated linearly between them: second differences of
-    # an interpolated q would put all the acceleration at the knots (ten times
-    # too large, for a tenth of the time).
-    n_plan = plan_time.size
-    V, A = plan_v, plan_a
-
-    def ref(t: float) -> tuple[Array, Array, Array]:
-        i = min(int((t - plan_time[0]) / step + 1e-9), n_plan - 2)
-        s = min(max((t - plan_time[i]) / step, 0.0), 1.0)
-        return (pin.interpolate(m, plan_q[i], plan_q[i + 1], s), (1 - s) * V[i] + s * V[i + 1],
-                (1 - s) * A[i] + s * A[i + 1])
+    plan = PlanReference(m, plan_time, plan_q, plan_v, plan_a)
 
     def constraints(sides: tuple[str, ...], q: Array):
         pin.framesForwardKinematics(m, d, q)
@@ -142,25 +127,17 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     out_q, out_r = np.empty((N, m.nq)), np.empty((N, m.nq))
     out_tau, out_f, out_zmp = np.empty((N, n_act)), np.empty((N, 3)), np.empty((N, 2))
     out_v, err = np.empty((N, m.nv)), np.empty(N)
-    out_soles = np.zeros((N, 2, 3))
+    out_soles, out_cop = np.zeros((N, 2, 3)), np.full((N, 2, 3), np.nan)
     q, v = plan_q[0].copy(), np.zeros(m.nv)
     active: tuple[str, ...] | None = None
     models = datas = None
     for k, t in enumerate(times):
-        i = min(int((t - plan_time[0]) / step + 1e-9), plan_time.size - 1)
-        sides = tuple(plan_sides[i])
+        sides = tuple(plan_sides[plan.index(t)])
         if sides != active:
             models, datas = constraints(sides, q)
             active = sides
-        qr, vr, ar = ref(t)
-        a_star = ar + kv * (vr - v) + kp * pin.difference(m, q, qr)
-        pin.computeAllTerms(m, d, q, v)
-        J = np.vstack([pin.getFrameJacobian(m, d, fid[s], pin.ReferenceFrame.LOCAL) for s in sides])
-        Aw, bw = np.hstack([S_T, J.T]), d.M @ a_star + d.nle
-        x = split(Aw, bw, G_ds, h_ds) if wrench == "qp" and len(sides) == 2 else None
-        if x is None:  # single support (a unique split), or no split meets the constraints
-            x = np.linalg.lstsq(Aw, bw, rcond=None)[0]
-        tau = x[:n_act]
+        qr, vr, ar = plan.at(t)
+        tau = law.torque(q, v, qr, vr, ar, sides)
         a = pin.constraintDynamics(m, d, q, v, S_T @ tau, models, datas, prox)
         # The contact wrenches (LOCAL at each sole) to the world, about the origin.
         F, Mo = np.zeros(3), np.zeros(3)
@@ -170,10 +147,12 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
             w = P.act(pin.Force(lam[:3], lam[3:]))
             F, Mo = F + w.linear, Mo + w.angular
             out_soles[k, 0 if side == "right" else 1] = w.linear
+            if lam[2] > 0:  # the sole's CoP (-m_y / f_z, m_x / f_z) in its frame, then on the floor
+                out_cop[k, 0 if side == "right" else 1] = P.act(np.array([-lam[4] / lam[2], lam[3] / lam[2], 0.0]))
         out_q[k], out_v[k], out_r[k], out_tau[k], out_f[k] = q, v, qr, tau, F
         # No ZMP where the ground would have to pull (Fz <= 0): the plant marks it lifted.
         out_zmp[k] = [-Mo[1] / F[2], Mo[0] / F[2]] if F[2] > 0 else [0.0, 0.0]
         err[k] = float(np.abs(pin.difference(m, q, qr)).max())
         v = v + dt * a
         q = pin.integrate(m, q, v * dt)
-    return ConstrainedRun(times, out_q, out_v, out_r, out_tau, out_f, out_soles, out_zmp, err)
+    return ConstrainedRun(times, out_q, out_v, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)

@@ -30,6 +30,7 @@ from numpy.typing import NDArray
 
 from biped_pin.control.base import Controller
 from biped_pin.errors import InvalidParameter, ModelLoadError
+from biped_pin.sim.contact_forces import sole_wrenches
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.mujoco_model import mjcf
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
@@ -56,6 +57,11 @@ class ContactPlant:
         push: (start [s], end [s], force [N]): a world-frame force on the torso's
             body (the thesis robot's ``pelvis_torso_roll``) over that interval of
             the walk's time, to test how much the walk withstands.
+        distribution: Where the one physical body has its shins' and thighs' CoGs:
+            ``"right"`` (the URDF as written: the right leg's links as the stance
+            leg's of Table 2.1, the left's as the swing leg's) or ``"left"`` (the
+            mirror: the model of the left leg in support). docs/contact.md measures
+            what the choice changes.
     """
 
     bases = ("welded",)
@@ -63,7 +69,8 @@ class ContactPlant:
 
     def __init__(self, mode: str = "planar", friction: float = 1.0, settle: float = 0.5,
                  touching: tuple[str, ...] = ("right", "left"),
-                 push: tuple[float, float, tuple[float, float, float]] | None = None):
+                 push: tuple[float, float, tuple[float, float, float]] | None = None,
+                 distribution: str = "right"):
         if mode not in ("planar", "3d"):
             raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
@@ -73,6 +80,9 @@ class ContactPlant:
             raise InvalidParameter(f"touching = {touching!r}, expected 'right' and/or 'left'")
         self.touching = tuple(touching)
         self.push = push
+        if distribution not in ("right", "left"):
+            raise InvalidParameter(f"distribution = {distribution!r}, expected 'right' or 'left'")
+        self.distribution = distribution
         self.name = f"contact-{mode}"
 
     def build(self, biped, motors: MotorBank, dt: float):
@@ -85,13 +95,32 @@ class ContactPlant:
         drag = gE + motors.r**2 * motors.fm  # back-EMF and motor friction [N m s/rad]
         soles = [(f"{leg}_sole", biped.sole_frame(leg), *np.ptp(biped.support_polygon(leg), axis=0))
                  for leg in ("right", "left")]
-        xml = mjcf(biped.model, soles, self.mode, self.friction, dt / SUBSTEPS, motors.armature, drag)
+        xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / SUBSTEPS, motors.armature, drag)
         model = mujoco.MjModel.from_xml_string(xml)
         for leg in ("right", "left"):
             if leg not in self.touching:
                 g = model.geom(f"{leg}_sole").id
                 model.geom_contype[g] = model.geom_conaffinity[g] = 0
         return model, mujoco.MjData(model), gV
+
+    def body_model(self, biped):
+        """The Pinocchio model whose bodies MuJoCo simulates: the biped's, or with
+        ``distribution="left"`` its shins' and thighs' CoGs moved to the other end's
+        distance (lc from one end becomes lc from the other, |l - 2 lc| along the link).
+        """
+        m = biped.model
+        if self.distribution == "right":
+            return m
+        m = m.copy()
+        for joint, child in (("stance_ankle", "stance_knee"), ("stance_knee", "stance_hip"),
+                             ("swing_hip", "swing_knee"), ("swing_knee", "swing_ankle")):
+            j = m.getJointId(joint)
+            length = abs(m.jointPlacements[m.getJointId(child)].translation[2])  # the link's length [m]
+            I = m.inertias[j]
+            c = I.lever.copy()
+            c[2] = np.sign(c[2]) * (length - abs(c[2]))
+            m.inertias[j] = type(I)(I.mass, c, I.inertia)
+        return m
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
@@ -122,13 +151,13 @@ class ContactPlant:
         data.qpos[nroot:] = biped.q0
         mujoco.mj_forward(model, data)
         site = [model.site(f"{leg}_sole").id for leg in ("right", "left")]
-        geom = {model.geom(f"{leg}_sole").id: j for j, leg in enumerate(("right", "left"))}
+        feet = [{model.geom(f"{leg}_sole").id} for leg in ("right", "left")]
         limited = bool(np.isfinite(bank.v_max).any())
         n = sum(ph.reference.time.size for ph in phases) - (len(phases) - 1)
         out = {k: np.empty((n, 7)) for k in ("q", "qd", "qdd", "q_ref", "voltage")}
         base, sole_f, zmp = np.empty((n, 4, 4)), np.zeros((n, 2, 3)), np.zeros((n, 3))
+        sole_cop = np.full((n, 2, 3), np.nan)
         time, which, mirrored = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=bool)
-        force6 = np.zeros(6)
         torso = model.body(TORSO_BODY).id if self.push else -1
         self._stand(model, data, controller, bank, gV, biped.q0, nroot, nvroot, dt, limited)
         k = 0
@@ -151,19 +180,7 @@ class ContactPlant:
                 base[k] = np.eye(4)
                 base[k, :3, :3] = data.site_xmat[site[j_st]].reshape(3, 3)
                 base[k, :3, 3] = data.site_xpos[site[j_st]]
-                F, Mo = np.zeros(3), np.zeros(3)
-                for c in range(data.ncon):
-                    con = data.contact[c]
-                    foot = geom.get(con.geom2, geom.get(con.geom1))
-                    if foot is None:
-                        continue
-                    mujoco.mj_contactForce(model, data, c, force6)
-                    f = con.frame.reshape(3, 3).T @ force6[:3]  # on geom2, world frame
-                    if con.geom1 in geom:
-                        f = -f
-                    sole_f[k, foot] += f
-                    F, Mo = F + f, Mo + np.cross(con.pos, f)
-                zmp[k] = [-Mo[1] / F[2], Mo[0] / F[2], 0.0] if F[2] > 0 else [0.0, 0.0, 0.0]
+                sole_f[k], sole_cop[k], zmp[k] = sole_wrenches(model, data, feet)
                 ctrl = gV * V
                 data.ctrl[:] = -ctrl[::-1] if left else ctrl
                 if self.push is not None:
@@ -175,10 +192,10 @@ class ContactPlant:
                 out["qdd"][k] = -qa[::-1] if left else qa
                 k += 1
                 if not np.all(np.isfinite(data.qpos)):
-                    return self._cut(out, base, sole_f, zmp, time, which, mirrored, k, bank)
+                    return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank)
             if progress is not None:
                 progress(i + 1, len(phases))
-        return self._cut(out, base, sole_f, zmp, time, which, mirrored, k, bank)
+        return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank)
 
     def _stand(self, model, data, controller: Controller, bank: MotorBank, gV: Array, q0: Array, nroot: int,
                nvroot: int, dt: float, limited: bool) -> None:
@@ -199,14 +216,14 @@ class ContactPlant:
                 mujoco.mj_step(model, data)
 
     @staticmethod
-    def _cut(out, base, sole_f, zmp, time, which, mirrored, k, bank) -> PlantRun:
+    def _cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank) -> PlantRun:
         """The run up to sample k (a diverged simulation stops where its state went non-finite)."""
         o = {key: v[:k] for key, v in out.items()}
         tau = bank.joint_torque(o["voltage"], o["qd"], o["qdd"])
         ground = sole_f[:k].sum(axis=1)
         return PlantRun(time=time[:k], step_index=which[:k], q=o["q"], qd=o["qd"], q_ref=o["q_ref"], tau=tau,
                         voltage=o["voltage"], current=bank.current(o["voltage"], o["qd"]), ground_force=ground,
-                        sole_force=sole_f[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0, base_placement=base[:k],
+                        sole_force=sole_f[:k], sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0, base_placement=base[:k],
                         mirrored=mirrored[:k])
 
 

@@ -50,13 +50,19 @@ def _inertial(I: pin.Inertia) -> str:
 
 
 def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode: str, friction: float,
-         timestep: float, armature: ArrayLike, damping: ArrayLike) -> str:
-    """The MJCF text of a fixed-base Pinocchio model of revolute joints, made floating.
+         timestep: float, armature: ArrayLike, damping: ArrayLike,
+         spheres: Sequence[tuple[str, str, ArrayLike, float]] = ()) -> str:
+    """The MJCF text of a Pinocchio model of revolute joints, floating.
 
     Args:
-        model: The Pinocchio model (its universe inertia is the base body).
-        soles: (name, frame, length, width) of each sole [m]: a contact box whose
+        model: The Pinocchio model: fixed-base (its universe inertia is the base
+            body, the root joints are added) or with a free flyer as its first
+            joint (that joint's body is the free root; ``mode`` must be ``"3d"``).
+        soles: (name, frame, length, width) of each box sole [m]: a contact box whose
             bottom face is the frame's x-y plane.
+        spheres: (name, frame, centres (K, 3) in the frame [m], radius [m]) of each
+            sole made of contact spheres (geoms ``name_0`` ... ``name_K-1``); the
+            site ``name`` is at the frame.
         mode: ``"planar"`` or ``"3d"``.
         friction: The floor's (sliding) friction coefficient.
         timestep: MuJoCo's integration step [s].
@@ -66,8 +72,12 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
     if mode not in ("planar", "3d"):
         raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
     arm, damp = np.broadcast_to(armature, (model.nv,)), np.broadcast_to(damping, (model.nv,))
+    free = model.njoints > 1 and model.joints[1].shortname() == "JointModelFreeFlyer"
+    if free and mode != "3d":
+        raise InvalidParameter(f"mode = {mode!r}: a free-flyer model floats in 3d, expected '3d'")
+    root = 1 if free else 0
     children: dict[int, list[int]] = {}
-    for j in range(1, model.njoints):
+    for j in range(root + 1, model.njoints):
         if model.joints[j].shortname() not in _AXES:
             raise InvalidParameter(f"joint {model.names[j]!r} is a {model.joints[j].shortname()}; the MuJoCo plant "
                                    "takes revolute joints about x, y or z")
@@ -81,6 +91,13 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
             f'pos="{_v(centre)}" quat="{_quat(f.placement.rotation)}" contype="2" conaffinity="1" condim="3" '
             f'friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}"/>'
             f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
+    for name, frame, centres, radius in spheres:
+        f = model.frames[model.getFrameId(frame)]
+        parts = [f'<geom name="{name}_{k}" type="sphere" size="{radius:.17g}" pos="{_v(f.placement.act(c))}" '
+                 f'contype="2" conaffinity="1" condim="3" friction="{friction:.17g} 0.005 0.0001" '
+                 f'solref="{_v(CONTACT_SOLREF)}"/>' for k, c in enumerate(np.asarray(centres, dtype=float))]
+        parts.append(f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
+        geoms.setdefault(f.parentJoint, []).append("".join(parts))
 
     def body(j: int, indent: str) -> str:
         jm = model.joints[j]
@@ -101,9 +118,9 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
         root_joints = ('<joint name="root_x" type="slide" axis="1 0 0" limited="false"/>'
                        '<joint name="root_z" type="slide" axis="0 0 1" limited="false"/>'
                        '<joint name="root_pitch" type="hinge" axis="0 1 0" limited="false"/>')
-    inner = "\n".join(body(c, "      ") for c in children.get(0, []))
+    inner = "\n".join(body(c, "      ") for c in children.get(root, []))
     actuators = "\n".join(f'    <motor name="{model.names[j]}" joint="{model.names[j]}" gear="1" ctrllimited="false"/>'
-                          for j in range(1, model.njoints))
+                          for j in range(root + 1, model.njoints))
     g = model.gravity.linear
     return f"""<mujoco model="biped-pin">
   <compiler angle="radian" autolimits="true"/>
@@ -113,8 +130,8 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
           friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}"/>
     <body name="base">
       {root_joints}
-      {_inertial(model.inertias[0])}
-      {"".join(geoms.get(0, []))}
+      {_inertial(model.inertias[root])}
+      {"".join(geoms.get(root, []))}
 {inner}
     </body>
   </worldbody>

@@ -66,6 +66,8 @@ class PlantRun:
         ground_force: total ground force on the robot [N] (N, 3), world.
         sole_force: the ground force on each sole, right then left [N] (N, 2, 3), world
             (NaN where the plant cannot split it).
+        sole_cop: each sole's own centre of pressure on the floor, right then left [m]
+            (N, 2, 3), world; NaN where that sole does not press or the plant cannot split.
         zmp: the ZMP on the floor [m] (N, 3), world.
         lifted: where no ZMP exists (the ground would have to pull).
         base_placement: world pose of the model's base (N, 4, 4).
@@ -82,6 +84,7 @@ class PlantRun:
     current: Array
     ground_force: Array
     sole_force: Array
+    sole_cop: Array
     zmp: Array
     lifted: NDArray[np.bool_]
     base_placement: Array
@@ -123,10 +126,13 @@ class WeldedPlant:
             force = log.ground_force[sl] @ R.T
             soles = np.zeros((n, 2, 3))
             soles[:, 1 if stance.mirrored else 0] = force  # the welded stance sole carries it all
+            zmp_world = stance.to_world(zmp_model)
+            cop = np.full((n, 2, 3), np.nan)
+            cop[:, 1 if stance.mirrored else 0] = np.where(log.lifted[sl, None], np.nan, zmp_world)
             parts.append(dict(
                 time=log.time[sl] + ph.start, step_index=np.full(n, i), q=log.q[sl], qd=log.qd[sl],
                 q_ref=log.q_d[sl], tau=log.tau[sl], voltage=log.voltage[sl], current=log.current[sl],
-                ground_force=force, sole_force=soles, zmp=stance.to_world(zmp_model), lifted=log.lifted[sl],
+                ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp_world, lifted=log.lifted[sl],
                 base_placement=np.repeat(T[None], n, axis=0), mirrored=np.full(n, stance.mirrored),
             ))
             q, qd = log.q[-1], log.qd[-1]
@@ -189,7 +195,7 @@ class ConstrainedPlant:
         return PlantRun(
             time=sim.time, step_index=which[idx], q=sim.q, qd=sim.v, q_ref=sim.q_ref, tau=sim.tau,
             voltage=nan, current=nan.copy(), ground_force=sim.force, sole_force=sim.sole_force,
-            zmp=np.column_stack([sim.zmp, np.zeros(n)]), lifted=sim.force[:, 2] <= 0.0,
+            sole_cop=sim.sole_cop, zmp=np.column_stack([sim.zmp, np.zeros(n)]), lifted=sim.force[:, 2] <= 0.0,
             base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool),
         )
 
@@ -226,14 +232,17 @@ class IdealPlant:
                 zmp[i, :2] = [-f.angular[1] / f.linear[2], f.angular[0] / f.linear[2]]
         nan = np.full((n, m.nv - 6), np.nan)
         soles = np.full((n, 2, 3), np.nan)  # double support: the split is not determined
+        cop = np.full((n, 2, 3), np.nan)
         for i, ph in enumerate(phases):
             if ph.phase != "ds":
-                soles[which == i, 0 if ph.phase == "ss-right" else 1] = force[which == i]
-                soles[which == i, 1 if ph.phase == "ss-right" else 0] = 0.0
+                sel = which == i
+                soles[sel, 0 if ph.phase == "ss-right" else 1] = force[sel]
+                soles[sel, 1 if ph.phase == "ss-right" else 0] = 0.0
+                cop[sel, 0 if ph.phase == "ss-right" else 1] = np.where((force[sel, 2] > 0)[:, None], zmp[sel], np.nan)
         if progress is not None:
             progress(len(phases), len(phases))
         return PlantRun(time=time, step_index=which, q=Q, qd=V, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
-                        current=nan.copy(), ground_force=force, sole_force=soles, zmp=zmp, lifted=force[:, 2] <= 0.0,
+                        current=nan.copy(), ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp, lifted=force[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))
 
 
@@ -262,9 +271,18 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
         InvalidParameter: An unknown name, or a plant for another base model.
     """
     if isinstance(plant, str) and plant in CONTACT_PLANTS:
-        from biped_pin.sim.contact import ContactPlant
+        mode = plant.split("-")[1]
+        if base == "floating":
+            from biped_pin.sim.contact_floating import FloatingContactPlant
 
-        plant = ContactPlant(plant.split("-")[1], friction)  # type: ignore[assignment]
+            if mode != "3d":
+                raise InvalidParameter(f"plant = {plant!r}: the planar mode holds the base in the sagittal plane, and "
+                                       "a floating robot's walk sways it sideways; expected 'contact-3d'")
+            plant = FloatingContactPlant(friction)  # type: ignore[assignment]
+        else:
+            from biped_pin.sim.contact import ContactPlant
+
+            plant = ContactPlant(mode, friction)  # type: ignore[assignment]
     if plant == "constrained":
         plant = ConstrainedPlant(friction=friction)  # type: ignore[assignment]
     p = PLANTS[plant]() if isinstance(plant, str) and plant in PLANTS else plant

@@ -9,7 +9,7 @@ In single support the split is unique. In double support it is not, and the
 minimum-norm least-squares answer may ask a sole to pull, to rub harder than
 friction allows, or to press outside itself. Here the split is the QP
 
-    min ||S^T tau + J^T lambda - (M a* + h)||^2 + eps ||(tau, lambda)||^2
+    min ||S^T tau + J^T lambda - (M a* + h)||^2 + eps ||W (tau, lambda)||^2
 
 subject to, for each sole (its wrench (f, m) in its own frame, LOCAL): f_z >= 0,
 |f_x|, |f_y| <= mu / sqrt(2) f_z (the friction cone's inscribed pyramid), and
@@ -59,15 +59,31 @@ def sole_constraints(extent: Sequence[tuple[float, float, float, float]], mu: fl
     return G, np.zeros(len(rows))
 
 
-def split(A: Array, b: Array, G: Array, h: Array) -> Array | None:
-    """argmin ||A x - b||^2 + eps ||x||^2 subject to G x <= h; None if infeasible."""
+MOMENT_LEVER = 0.01
+"""[m] The regularisation weighs a sole's moment as a force on this lever arm
+(weight 1 / lever^2 against 1 on forces and torques): of the splits that realise
+the same motion, the QP moves load from one foot to the other before it moves a
+foot's CoP toward its edge. With equal weights a lateral shift of the ZMP between
+two feet 0.24 m apart is made some 70 times more cheaply by ankle moments than
+by load transfer, so both CoPs sit on an edge and, on a real floor, both feet roll."""
+
+
+def regularisation_weights(n_act: int, n_soles: int, lever: float = MOMENT_LEVER) -> Array:
+    """Per-variable weights of eps ||x||^2 for x = (tau, lambda_1, ..., lambda_k)."""
+    sole = np.array([1.0, 1.0, 1.0, lever**-2, lever**-2, lever**-2])
+    return np.concatenate([np.ones(n_act), np.tile(sole, n_soles)])
+
+
+def split(A: Array, b: Array, G: Array, h: Array, weights: Array | None = None) -> Array | None:
+    """argmin ||A x - b||^2 + eps sum_i w_i x_i^2 subject to G x <= h; None if infeasible."""
     try:
         from qpsolvers import solve_qp
     except ImportError as exc:
         raise ModelLoadError("qpsolvers is not installed (pip install 'qpsolvers[daqp]')") from exc
-    P = A.T @ A + REGULARISATION * np.eye(A.shape[1])
+    w = np.ones(A.shape[1]) if weights is None else weights
+    P = A.T @ A + REGULARISATION * np.diag(w)
     q = -A.T @ b
     return solve_qp(P, q, G, h, solver="daqp")
 
 
-__all__ = ["REGULARISATION", "sole_constraints", "split"]
+__all__ = ["MOMENT_LEVER", "REGULARISATION", "regularisation_weights", "sole_constraints", "split"]

@@ -1,0 +1,196 @@
+"""The MuJoCo contact plant for a floating-base biped (Talos legs, G1, ...).
+
+The same rigid bodies as the Pinocchio model (:mod:`biped_pin.sim.mujoco_model`:
+its free flyer becomes MuJoCo's free joint), the SRDF's reflected rotor inertias
+as joint armature, and the robot's real sole geometry in unilateral, frictional
+contact with the floor: a box of the support rectangle (Talos) or the collision
+spheres of each foot (G1). The law is contact-consistent computed torque
+(:class:`~biped_pin.control.whole_body.ContactConsistentCT`) on Pinocchio's
+model, which assumes the stance soles are held: here nothing holds them, so a
+foot can tip, slide or lift and the swing foot lands by an impact.
+
+Coordinates: Pinocchio's free flyer is (p, quaternion x y z w) with its linear
+and angular velocities in the base frame; MuJoCo's free joint is (p, quaternion
+w x y z) with the linear velocity in the world frame and the angular in the
+body frame. :class:`StateMap` converts; the joints are matched by name.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidParameter, ModelLoadError
+from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
+
+Array = NDArray[np.float64]
+SUBSTEPS = 4  # MuJoCo steps per control period
+
+
+class StateMap:
+    """Pinocchio (q, v) of a free-flyer model from MuJoCo's (qpos, qvel), and back."""
+
+    def __init__(self, pin_model, mj_model):
+        qi, vi, qm, vm = [], [], [], []
+        for j in range(2, pin_model.njoints):
+            jm = mj_model.joint(pin_model.names[j])
+            qi.append(pin_model.joints[j].idx_q)
+            vi.append(pin_model.joints[j].idx_v)
+            qm.append(int(jm.qposadr[0]))
+            vm.append(int(jm.dofadr[0]))
+        self.pin_q, self.pin_v = np.array(qi), np.array(vi)
+        self.mj_q, self.mj_v = np.array(qm), np.array(vm)
+        self.nq, self.nv = pin_model.nq, pin_model.nv
+        self.act = np.array([mj_model.actuator(pin_model.names[j]).id for j in range(2, pin_model.njoints)])
+
+    def to_pin(self, qpos: Array, qvel: Array, R: Array) -> tuple[Array, Array]:
+        """(q, v) from MuJoCo's state; ``R`` is the base's world rotation."""
+        q, v = np.empty(self.nq), np.empty(self.nv)
+        q[:3], q[3:6], q[6] = qpos[:3], qpos[4:7], qpos[3]
+        v[:3], v[3:6] = R.T @ qvel[:3], qvel[3:6]
+        q[self.pin_q], v[self.pin_v] = qpos[self.mj_q], qvel[self.mj_v]
+        return q, v
+
+    def to_mujoco(self, q: Array, qpos: Array) -> None:
+        """Write configuration ``q`` into ``qpos``."""
+        qpos[:3], qpos[3], qpos[4:7] = q[:3], q[6], q[3:6]
+        qpos[self.mj_q] = q[self.pin_q]
+
+
+class FloatingContactPlant:
+    """MuJoCo with a floating-base biped's soles in contact with a floor of friction ``friction``.
+
+    Args:
+        friction: The floor's friction coefficient (the law's double-support QP assumes the same).
+        settle: Before the walk the robot stands this long [s] in its initial posture
+            (both soles, reference held); the log begins after it.
+        kp, kv: The law's gains [1/s^2, 1/s].
+        push: (start [s], end [s], force [N]): a world force on the base body over that
+            interval of the walk's time.
+    """
+
+    bases = ("floating",)
+    contact = True
+    name = "contact-3d"
+
+    def __init__(self, friction: float = 1.0, settle: float = 0.5, kp: float = 400.0, kv: float = 40.0,
+                 push: tuple[float, float, tuple[float, float, float]] | None = None):
+        if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
+            raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
+        self.friction, self.settle, self.kp, self.kv, self.push = float(friction), float(settle), kp, kv, push
+
+    def build(self, biped, dt: float):
+        """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""
+        try:
+            import mujoco
+        except ImportError as exc:
+            raise ModelLoadError("MuJoCo is not installed (pip install 'biped-pin[contact]')") from exc
+        from biped_pin.robot.erd import foot_spheres
+        from biped_pin.sim.mujoco_model import mjcf
+
+        m = biped.model
+        boxes, spheres = [], []
+        for leg in ("right", "left"):
+            frame = biped.sole_frame(leg)
+            if biped.spec.contact == "spheres":
+                fid = m.getFrameId(frame)
+                foot = m.frames[fid].parentFrame
+                centres, radius = foot_spheres(biped.robot, foot)
+                to_sole = m.frames[fid].placement.inverse() * m.frames[foot].placement
+                spheres.append((f"{leg}_sole", frame, [to_sole.act(c) for c in centres], radius))
+            else:
+                boxes.append((f"{leg}_sole", frame, *np.ptp(biped.support_polygon(leg), axis=0)))
+        xml = mjcf(m, boxes, "3d", self.friction, dt / SUBSTEPS, m.armature, np.zeros(m.nv), spheres)
+        model = mujoco.MjModel.from_xml_string(xml)
+        return model, mujoco.MjData(model)
+
+    def run(self, biped, phases: Sequence[PlannedPhase], controller, motors, dt: float,
+            progress: Progress = None) -> PlantRun:
+        """Track the planned motion with MuJoCo's contacts in the loop."""
+        import mujoco
+
+        if controller not in ("ct", "computed torque"):
+            raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by "
+                                   "contact-consistent computed torque, expected 'ct'")
+        if motors is not None:
+            raise InvalidParameter(f"{biped.name}: no motor model (its robot files have no electrical constants)")
+        previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(lambda text: None)  # the verdict reports an unstable run
+        try:
+            return self._run(biped, phases, dt, progress)
+        finally:
+            mujoco.set_mju_user_warning(previous)
+
+    def _run(self, biped, phases: Sequence[PlannedPhase], dt: float, progress: Progress) -> PlantRun:
+        import mujoco
+
+        from biped_pin.control.whole_body import ContactConsistentCT, PlanReference
+        from biped_pin.sim.contact_forces import sole_wrenches
+
+        model, data = self.build(biped, dt)
+        pm = biped.model
+        smap = StateMap(pm, model)
+        law = ContactConsistentCT(biped, pm, self.kp, self.kv, "qp", self.friction)
+        plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
+        plan = PlanReference(pm, plan_time, np.concatenate([ph.reference.q for ph in phases]),
+                             np.concatenate([ph.reference.qd for ph in phases]),
+                             np.concatenate([ph.reference.qdd for ph in phases]))
+        which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
+        sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
+        smap.to_mujoco(plan.q[0], data.qpos)
+        mujoco.mj_forward(model, data)
+        feet = [{model.geom(g).id for g in range(model.ngeom) if model.geom(g).name.startswith(f"{leg}_sole")}
+                for leg in ("right", "left")]
+        zero = np.zeros(pm.nv)
+        for _ in range(int(round(self.settle / dt))):
+            self._control(model, data, smap, law, (plan.q[0], zero, zero), ("right", "left"))
+        times = np.arange(plan_time[0], plan_time[-1] - dt / 2, dt)
+        n = times.size
+        Q, V, Qr = np.empty((n, pm.nq)), np.empty((n, pm.nv)), np.empty((n, pm.nq))
+        tau, step = np.empty((n, pm.nv - 6)), np.empty(n, dtype=np.int64)
+        sole_f, sole_cop, zmp = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan), np.zeros((n, 3))
+        base = model.body("base").id
+        k = 0
+        for k, t in enumerate(times):
+            i = plan.index(t)
+            step[k] = which[i]
+            ref = plan.at(t)
+            R = data.xmat[base].reshape(3, 3)
+            Q[k], V[k] = smap.to_pin(data.qpos, data.qvel, R)
+            Qr[k] = ref[0]
+            sole_f[k], sole_cop[k], zmp[k] = sole_wrenches(model, data, feet)
+            if self.push is not None:
+                on = self.push[0] <= t < self.push[1]
+                data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
+            tau[k] = self._control(model, data, smap, law, ref, sides[which[i]], Q[k], V[k])
+            if not np.all(np.isfinite(data.qpos)):
+                k += 1
+                break
+            if progress is not None and (k + 1 == n or which[plan.index(times[k + 1])] != which[i]):
+                progress(int(which[i]) + 1, len(phases))
+        else:
+            k = n
+        ground = sole_f[:k].sum(axis=1)
+        nan = np.full((k, pm.nv - 6), np.nan)
+        return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], q_ref=Qr[:k], tau=tau[:k],
+                        voltage=nan, current=nan.copy(), ground_force=ground, sole_force=sole_f[:k],
+                        sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
+                        base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool))
+
+    @staticmethod
+    def _control(model, data, smap: StateMap, law, ref, sides, q=None, v=None) -> Array:
+        """One control period: the law at the current state, then SUBSTEPS MuJoCo steps."""
+        import mujoco
+
+        if q is None:
+            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[model.body("base").id].reshape(3, 3))
+        tau = law.torque(q, v, *ref, sides)
+        data.ctrl[smap.act] = tau
+        for _ in range(SUBSTEPS):
+            mujoco.mj_step(model, data)
+        return tau
+
+
+__all__ = ["SUBSTEPS", "FloatingContactPlant", "StateMap"]
