@@ -32,6 +32,9 @@ class WalkLog:
         plant: The plant that simulated it (``"welded"``, ``"constrained"``).
         time: [s], (N,), strictly increasing.
         q: Configurations (N, nq) [rad, m]; qd: velocities (N, nv) [rad/s, m/s].
+        qdd: The accelerations the plant integrated (N, nv) [rad/s^2, m/s^2]: a
+            simulation knows them; a real robot's log would not (identification
+            differentiates qd instead, :mod:`biped_pin.ident`).
         q_ref: The references (N, nq).
         tau: Actuated joint torques [N m], (N, nu).
         voltage, current: Armature voltages [V] and currents [A], (N, nu); NaN
@@ -78,6 +81,7 @@ class WalkLog:
     time: Array
     q: Array
     qd: Array
+    qdd: Array
     q_ref: Array
     tau: Array
     voltage: Array

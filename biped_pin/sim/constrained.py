@@ -37,7 +37,8 @@ class ConstrainedRun:
     """A simulated floating-base walk.
 
     Attributes:
-        time: [s] (N,). q: configurations (N, nq); v: velocities (N, nv). q_ref: references (N, nq).
+        time: [s] (N,). q: configurations (N, nq); v: velocities (N, nv); a: accelerations (N, nv).
+        q_ref: references (N, nq).
         tau: actuated joint torques [N m] (N, nv - 6).
         force: total contact force on the robot, world [N] (N, 3).
         sole_force: the contact force on each sole, right then left, world [N] (N, 2, 3).
@@ -49,6 +50,7 @@ class ConstrainedRun:
     time: Array
     q: Array
     v: Array
+    a: Array
     q_ref: Array
     tau: Array
     force: Array
@@ -126,7 +128,7 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     N = times.size
     out_q, out_r = np.empty((N, m.nq)), np.empty((N, m.nq))
     out_tau, out_f, out_zmp = np.empty((N, n_act)), np.empty((N, 3)), np.empty((N, 2))
-    out_v, err = np.empty((N, m.nv)), np.empty(N)
+    out_v, out_a, err = np.empty((N, m.nv)), np.empty((N, m.nv)), np.empty(N)
     out_soles, out_cop = np.zeros((N, 2, 3)), np.full((N, 2, 3), np.nan)
     q, v = plan_q[0].copy(), np.zeros(m.nv)
     active: tuple[str, ...] | None = None
@@ -149,10 +151,11 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
             out_soles[k, 0 if side == "right" else 1] = w.linear
             if lam[2] > 0:  # the sole's CoP (-m_y / f_z, m_x / f_z) in its frame, then on the floor
                 out_cop[k, 0 if side == "right" else 1] = P.act(np.array([-lam[4] / lam[2], lam[3] / lam[2], 0.0]))
+        out_a[k] = a
         out_q[k], out_v[k], out_r[k], out_tau[k], out_f[k] = q, v, qr, tau, F
         # No ZMP where the ground would have to pull (Fz <= 0): the plant marks it lifted.
         out_zmp[k] = [-Mo[1] / F[2], Mo[0] / F[2]] if F[2] > 0 else [0.0, 0.0]
         err[k] = float(np.abs(pin.difference(m, q, qr)).max())
         v = v + dt * a
         q = pin.integrate(m, q, v * dt)
-    return ConstrainedRun(times, out_q, out_v, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)
+    return ConstrainedRun(times, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)

@@ -221,7 +221,7 @@ class ContactPlant:
         o = {key: v[:k] for key, v in out.items()}
         tau = bank.joint_torque(o["voltage"], o["qd"], o["qdd"])
         ground = sole_f[:k].sum(axis=1)
-        return PlantRun(time=time[:k], step_index=which[:k], q=o["q"], qd=o["qd"], q_ref=o["q_ref"], tau=tau,
+        return PlantRun(time=time[:k], step_index=which[:k], q=o["q"], qd=o["qd"], qdd=o["qdd"], q_ref=o["q_ref"], tau=tau,
                         voltage=o["voltage"], current=bank.current(o["voltage"], o["qd"]), ground_force=ground,
                         sole_force=sole_f[:k], sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0, base_placement=base[:k],
                         mirrored=mirrored[:k])

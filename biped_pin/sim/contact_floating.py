@@ -53,6 +53,15 @@ class StateMap:
         q[self.pin_q], v[self.pin_v] = qpos[self.mj_q], qvel[self.mj_v]
         return q, v
 
+    def acceleration_to_pin(self, qacc: Array, qvel: Array, R: Array) -> Array:
+        """Pinocchio's acceleration (the rate of its velocity, base frame) from MuJoCo's:
+        d/dt (R^T v_world) = R^T a_world - omega x v_local."""
+        a = np.empty(self.nv)
+        w, v_local = qvel[3:6], R.T @ qvel[:3]
+        a[:3], a[3:6] = R.T @ qacc[:3] - np.cross(w, v_local), qacc[3:6]
+        a[self.pin_v] = qacc[self.mj_v]
+        return a
+
     def to_mujoco(self, q: Array, qpos: Array) -> None:
         """Write configuration ``q`` into ``qpos``."""
         qpos[:3], qpos[3], qpos[4:7] = q[:3], q[6], q[3:6]
@@ -149,6 +158,7 @@ class FloatingContactPlant:
         times = np.arange(plan_time[0], plan_time[-1] - dt / 2, dt)
         n = times.size
         Q, V, Qr = np.empty((n, pm.nq)), np.empty((n, pm.nv)), np.empty((n, pm.nq))
+        A = np.empty((n, pm.nv))
         tau, step = np.empty((n, pm.nv - 6)), np.empty(n, dtype=np.int64)
         sole_f, sole_cop, zmp = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan), np.zeros((n, 3))
         base = model.body("base").id
@@ -165,6 +175,7 @@ class FloatingContactPlant:
                 on = self.push[0] <= t < self.push[1]
                 data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
             tau[k] = self._control(model, data, smap, law, ref, sides[which[i]], Q[k], V[k])
+            A[k] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
             if not np.all(np.isfinite(data.qpos)):
                 k += 1
                 break
@@ -174,7 +185,7 @@ class FloatingContactPlant:
             k = n
         ground = sole_f[:k].sum(axis=1)
         nan = np.full((k, pm.nv - 6), np.nan)
-        return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], q_ref=Qr[:k], tau=tau[:k],
+        return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], qdd=A[:k], q_ref=Qr[:k], tau=tau[:k],
                         voltage=nan, current=nan.copy(), ground_force=ground, sole_force=sole_f[:k],
                         sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool))

@@ -62,6 +62,7 @@ class PlantRun:
     Attributes:
         time: [s]. step_index: the phase of each sample (index into the plan).
         q, qd, q_ref: configurations, velocities and references in the robot's coordinates.
+        qdd: the accelerations the plant integrated at each sample [rad/s^2 or m/s^2] (N, nv).
         tau, voltage, current: actuated joints [N m, V, A]; NaN where there is no motor model.
         ground_force: total ground force on the robot [N] (N, 3), world.
         sole_force: the ground force on each sole, right then left [N] (N, 2, 3), world
@@ -78,6 +79,7 @@ class PlantRun:
     step_index: NDArray[np.int64]
     q: Array
     qd: Array
+    qdd: Array
     q_ref: Array
     tau: Array
     voltage: Array
@@ -130,7 +132,7 @@ class WeldedPlant:
             cop = np.full((n, 2, 3), np.nan)
             cop[:, 1 if stance.mirrored else 0] = np.where(log.lifted[sl, None], np.nan, zmp_world)
             parts.append(dict(
-                time=log.time[sl] + ph.start, step_index=np.full(n, i), q=log.q[sl], qd=log.qd[sl],
+                time=log.time[sl] + ph.start, step_index=np.full(n, i), q=log.q[sl], qd=log.qd[sl], qdd=log.qdd[sl],
                 q_ref=log.q_d[sl], tau=log.tau[sl], voltage=log.voltage[sl], current=log.current[sl],
                 ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp_world, lifted=log.lifted[sl],
                 base_placement=np.repeat(T[None], n, axis=0), mirrored=np.full(n, stance.mirrored),
@@ -193,7 +195,7 @@ class ConstrainedPlant:
         if progress is not None:
             progress(len(phases), len(phases))
         return PlantRun(
-            time=sim.time, step_index=which[idx], q=sim.q, qd=sim.v, q_ref=sim.q_ref, tau=sim.tau,
+            time=sim.time, step_index=which[idx], q=sim.q, qd=sim.v, qdd=sim.a, q_ref=sim.q_ref, tau=sim.tau,
             voltage=nan, current=nan.copy(), ground_force=sim.force, sole_force=sim.sole_force,
             sole_cop=sim.sole_cop, zmp=np.column_stack([sim.zmp, np.zeros(n)]), lifted=sim.force[:, 2] <= 0.0,
             base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool),
@@ -241,7 +243,7 @@ class IdealPlant:
                 cop[sel, 0 if ph.phase == "ss-right" else 1] = np.where((force[sel, 2] > 0)[:, None], zmp[sel], np.nan)
         if progress is not None:
             progress(len(phases), len(phases))
-        return PlantRun(time=time, step_index=which, q=Q, qd=V, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
+        return PlantRun(time=time, step_index=which, q=Q, qd=V, qdd=A, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
                         current=nan.copy(), ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp, lifted=force[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))
 
