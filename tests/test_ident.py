@@ -1,0 +1,150 @@
+"""The regressor of Appendix A (A.15), the base parameters, and identification from walk logs."""
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from biped_pin import InvalidInput, InvalidParameter, walk
+from biped_pin.ident.base import base_parameters
+from biped_pin.ident.identify import identify
+from biped_pin.ident.physical import from_free, is_physical_body
+from biped_pin.ident.regressor import (mixed_regressor, parameter_names, parameters, regressor, stacked,
+                                       thesis_groups, with_parameters)
+
+
+@pytest.fixture(scope="module")
+def ct_walk(robot):
+    return walk(robot, 1, controller="ct")
+
+
+def test_y_theta_is_rnea_for_table_2_1_and_for_random_robots(robot):
+    """Y(q, qd, qdd) theta = RNEA to 1e-12 at random states, for Table 2.1's parameters and
+    for random physical bodies (log-Cholesky of random numbers: any value is a robot)."""
+    rng = np.random.default_rng(7)
+    m = robot.model
+    models = [m] + [with_parameters(m, from_free(rng.normal(size=70), 7)) for _ in range(3)]
+    for mod in models:
+        th, d = parameters(mod), mod.createData()
+        for _ in range(5):
+            q, v, a = (rng.uniform(-2, 2, 7) for _ in range(3))
+            np.testing.assert_allclose(regressor(mod, d, q, v, a) @ th, pin.rnea(mod, mod.createData(), q, v, a),
+                                       atol=1e-12 * max(1.0, np.abs(th).max()))
+
+
+def test_the_mixed_regressor_is_h_a_plus_christoffel_c_v_plus_g(robot):
+    """Y(q, qd, v, a) theta = H a + C(q, qd) v + g with Pinocchio's Christoffel C."""
+    m, d = robot.model, robot.model.createData()
+    rng = np.random.default_rng(8)
+    th = parameters(m)
+    for _ in range(5):
+        q, qd, v, a = (rng.uniform(-2, 2, 7) for _ in range(4))
+        C = pin.computeCoriolisMatrix(m, m.createData(), q, qd)
+        H = pin.crba(m, m.createData(), q)
+        H = np.triu(H) + np.triu(H, 1).T
+        g = pin.computeGeneralizedGravity(m, m.createData(), q)
+        np.testing.assert_allclose(mixed_regressor(m, d, q, qd, v, a) @ th, H @ a + C @ v + g, atol=1e-12)
+
+
+def test_the_thesis_groups_are_the_closed_forms_of_section_2_5(robot):
+    """A1 = m1 lc1 + m7 l1, A2 = m2 lc2 + (m1 + m7) l2, A3 = m7 lc7 from Table 2.1; and the
+    printed h(7, 7) = m7 lc7^2 + Iyy7 and h(7, 6) = Iyy7 + m7 lc7^2 + A3 l1 c7 hold for
+    Pinocchio's H with these groups."""
+    p = robot.params
+    th = parameters(robot.model)
+    g = {k: v @ th for k, v in thesis_groups(robot.model).items()}
+    assert g["A1"] == pytest.approx(p.shin.mass * p.shin.com + p.foot.mass * p.shin.length, rel=1e-14)
+    assert g["A2"] == pytest.approx(p.thigh.mass * p.thigh.com + (p.shin.mass + p.foot.mass) * p.thigh.length,
+                                    rel=1e-14)
+    assert g["A3"] == pytest.approx(p.foot.mass * p.foot.com, rel=1e-14)
+    assert g["m4 l4"] == pytest.approx(p.torso.mass * p.torso.length, rel=1e-14)
+    h77 = p.foot.mass * p.foot.com**2 + p.foot.iyy
+    for q7 in (0.0, 0.4, -1.1):
+        q = np.array([0.1, -0.2, 0.3, 0.05, -0.3, 0.6, q7])
+        H = pin.crba(robot.model, robot.model.createData(), q)
+        assert H[6, 6] == pytest.approx(h77, rel=1e-12)
+        assert H[5, 6] == pytest.approx(h77 + g["A3"] * p.shin.length * np.cos(q7), rel=1e-12)
+
+
+def test_the_base_parameters_number_what_the_joint_axes_imply(robot):
+    """Six pitch joints with parallel axes (y) keep three parameters each (m c_x, m c_z and
+    I_yy about the joint, the masses beyond folded in), the torso's roll joint (x, at right
+    angles to them) keeps seven (m c_y, m c_z, I_xx, I_xy, I_yy - I_zz, I_xz, I_yz): 6 x 3 + 7."""
+    b = base_parameters(robot.model)
+    assert b.rank == 6 * 3 + 7
+    kept = [b.names[j] for j in b.independent]
+    for joint in ("stance_ankle", "stance_knee", "stance_hip", "swing_hip", "swing_knee", "swing_ankle"):
+        assert sorted(k.split(".")[1] for k in kept if k.startswith(joint + ".")) == ["I_yy", "mc_x", "mc_z"]
+    torso = sorted(k.split(".")[1] for k in kept if k.startswith("pelvis_torso_roll."))
+    assert torso == sorted(["mc_y", "mc_z", "I_xx", "I_xy", "I_yy", "I_xz", "I_yz"])
+    # Y theta = Y_b theta_b at states the base was not computed from, for any theta.
+    rng = np.random.default_rng(11)
+    W = stacked(robot.model, *rng.uniform(-3, 3, (3, 40, 7)))
+    th = rng.normal(size=70)
+    np.testing.assert_allclose(W @ th, b.columns(W) @ b.of(th), atol=1e-9)
+    # The same set whatever the random states (no floating-point pivot race).
+    assert np.array_equal(base_parameters(robot.model, seed=5).independent, b.independent)
+
+
+def test_noise_free_log_gives_the_base_parameters_to_1e_8(ct_walk):
+    """From the plant's own q, qd, qdd and the logged voltages: every base parameter to
+    1e-8 relative (absolute where the table's value is 0), named -A1, -A2, -A3 where the
+    thesis's groups are base parameters."""
+    idn = identify(ct_walk, acceleration="logged")
+    assert np.all(idn.relative_error < 1e-8), idn.relative_error.max()
+    for sym in ("-A1", "-A2", "-A3", "m4 l4"):
+        assert sym in idn.names
+    assert idn.residual_rms < 1e-10
+
+
+def test_with_motor_unknowns_the_motors_come_out_too(ct_walk):
+    """Ra and Kb from (4.6), the rotor inertias and viscous terms beside the links'."""
+    idn = identify(ct_walk, acceleration="logged", motors=True)
+    np.testing.assert_allclose(idn.electrical["Ra"], 0.2, rtol=1e-9)
+    np.testing.assert_allclose(idn.electrical["Kb"], 0.014, rtol=1e-9)
+    assert idn.base.rank == 25 + 5 + 7  # two rotor inertias fold into link inertias (joints 1 and 4)
+    assert np.all(idn.relative_error < 1e-8)
+
+
+def test_output_noise_error_falls_as_the_square_root_of_the_samples(robot):
+    """Voltage noise 0.05 V (the motors draw a few volts): the median error of the
+    well-determined parameters falls with the number of walks as N^-1/2 (slope measured
+    over 1 to 8 walks, 3 noise draws each)."""
+    log = walk(robot, 1, controller="ct")
+    ref = identify(log, acceleration="logged")
+    good = np.abs(ref.true) > 1e-3
+    ns, errs = [1, 2, 4, 8], []
+    for n in ns:
+        e = [np.median(identify([log] * n, acceleration="logged", noise=(0.0, 0.05), seed=s).relative_error[good])
+             for s in range(3)]
+        errs.append(np.mean(e))
+    slope = np.polyfit(np.log(ns), np.log(errs), 1)[0]
+    assert -0.8 < slope < -0.3, (errs, slope)
+
+
+def test_a_physical_estimate_is_called_physical_and_an_impossible_one_is_not(robot, ct_walk):
+    """The consistent fit reproduces the noise-free estimate (a real robot made the data);
+    data made by an impossible robot (the swing foot's inertia about its ankle negative,
+    which no body has) is reported as not physical."""
+    idn = identify(ct_walk, acceleration="logged", physical=True)
+    assert idn.is_physical is True
+    np.testing.assert_allclose(idn.physical, idn.estimate, rtol=1e-6, atol=1e-8)
+    names = parameter_names(robot.model)
+    th = parameters(robot.model)
+    bad = th.copy()
+    bad[names.index("swing_ankle.I_yy")] = -0.01
+    assert not is_physical_body(bad[-10:])
+    from biped_pin.ident.physical import consistent_fit
+
+    b = base_parameters(robot.model)
+    W = b.columns(stacked(robot.model, ct_walk.q, ct_walk.qd, ct_walk.qdd))
+    y = W @ b.of(bad)
+    est = np.linalg.lstsq(W, y, rcond=None)[0]
+    _, ok = consistent_fit(robot.model, b, W, y, est, motors=False)
+    assert ok is False
+
+
+def test_identification_rejects_what_it_cannot_use(robot):
+    with pytest.raises(InvalidParameter, match="acceleration"):
+        identify(walk(robot, 1), acceleration="guessed")
+    with pytest.raises(InvalidInput, match="no walk logs"):
+        identify([])
