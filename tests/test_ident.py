@@ -136,11 +136,11 @@ def test_a_physical_estimate_is_called_physical_and_an_impossible_one_is_not(rob
     from biped_pin.ident.physical import consistent_fit
 
     b = base_parameters(robot.model)
-    W = b.columns(stacked(robot.model, ct_walk.q, ct_walk.qd, ct_walk.qdd))
-    y = W @ b.of(bad)
-    est = np.linalg.lstsq(W, y, rcond=None)[0]
-    _, ok = consistent_fit(robot.model, b, W, y, est, motors=False)
+    est = b.of(bad)  # what a noise-free fit of that robot's torques returns
+    _, ok = consistent_fit(robot.model, b, est, np.diag((1e-3 * np.abs(est) + 1e-6) ** 2))
     assert ok is False
+    _, ok = consistent_fit(robot.model, b, b.of(th), np.diag((1e-3 * np.abs(est) + 1e-6) ** 2))
+    assert ok is True
 
 
 def test_identification_rejects_what_it_cannot_use(robot):
@@ -148,3 +148,48 @@ def test_identification_rejects_what_it_cannot_use(robot):
         identify(walk(robot, 1), acceleration="guessed")
     with pytest.raises(InvalidInput, match="no walk logs"):
         identify([])
+
+
+@pytest.fixture(scope="module")
+def stand_log(robot):
+    from biped_pin.ident.excitation import exciting_log
+
+    return exciting_log(robot, 10.0)
+
+
+def test_joint_noise_error_falls_with_the_samples_under_instrumental_variables(stand_log):
+    """Joint-angle noise 1e-4 rad, rates by Savitzky-Golay. The noise's share of the error
+    (estimate minus the noise-free estimate, median over the well-determined parameters)
+    falls with the samples under IV, slope about -1/2 over 1 to 8 records; under least
+    squares it does not fall: noise in the regressor biases it (errors in variables)."""
+    clean = identify(stand_log)
+    good = np.abs(clean.true) > 1e-3
+    ls_clean = identify(stand_log, estimator="ls").estimate
+
+    def share(idn, reference):
+        return np.median(np.abs(idn.estimate - reference)[good] / np.abs(clean.true[good]))
+
+    ns = [1, 2, 4, 8]
+    iv = [np.mean([share(identify([stand_log] * n, noise=(1e-4, 0.0), seed=s), clean.estimate) for s in range(1, 5)])
+          for n in ns]
+    ls = [np.mean([share(identify([stand_log] * n, noise=(1e-4, 0.0), seed=s, estimator="ls"), ls_clean)
+                   for s in (1, 2)]) for n in (1, 8)]
+    slope = np.polyfit(np.log(ns), np.log(iv), 1)[0]
+    assert -0.8 < slope < -0.25, (iv, slope)
+    assert ls[-1] > 0.5 * ls[0]  # least squares: a bias that more samples do not remove
+    assert iv[-1] < 0.1 * ls[-1]
+
+
+def test_an_exciting_motion_conditions_the_regressor_and_predicts_another_walk(robot, stand_log):
+    """The thesis walk alone leaves the torso's and pelvis's rotational inertias barely
+    excited (raw condition number ~1.7e4); the stand's Fourier motion brings it down
+    about tenfold, and its estimate predicts the torques of a PD walk it never saw."""
+    w = walk(robot, 2, controller="ct")
+    a, b = identify(w, acceleration="logged"), identify([w, stand_log], acceleration="logged")
+    assert b.condition < a.condition / 5
+    pd = walk(robot, 1, controller="pd")
+    rms = {}
+    for key, logs in (("walk", [w]), ("both", [w, stand_log])):
+        p, m = identify(logs).predict(pd)
+        rms[key] = float(np.sqrt(np.mean((p - m) ** 2)) / np.sqrt(np.mean(m**2)))  # relative to the torques
+    assert rms["both"] < 0.02 and rms["both"] < 0.2 * rms["walk"], rms

@@ -58,7 +58,7 @@ class Identification:
         is_physical: Whether a physical robot (positive masses, positive definite
             pseudo-inertias) reproduces the unconstrained estimate's fit (None unless asked).
         samples: Samples used. condition: condition number of the stacked base
-            regressor with unit-norm columns. residual_rms: of the torque fit [N m].
+            regressor (parameters in SI units). residual_rms: of the torque fit [N m].
         electrical: ``{"Ra": ..., "Kb": ...}`` per joint [ohm, V s/rad] with ``motors=True``.
         base: The base-parameter map.
     """
@@ -126,7 +126,9 @@ def _rates(q: Array, voltage: Array, step: NDArray[np.int64], dt: float) -> tupl
 
 
 def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | None, seed: int,
-             stride: int) -> dict[str, Array]:
+             stride: int, reference: bool = False) -> dict[str, Array]:
+    """The signals of the logs, stacked: q, qd, qdd, current, voltage (``reference``: q is the
+    logged reference q_ref, never noisy, and its rates are differentiated)."""
     rng = np.random.default_rng(seed)
     parts: dict[str, list[Array]] = {k: [] for k in ("q", "qd", "qdd", "current", "voltage")}
     for log in logs:
@@ -135,8 +137,8 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
         if not (np.all(np.isfinite(log.current)) and np.all(np.isfinite(log.q))):
             raise InvalidInput(f"the {log.plant} log has no finite currents or joint angles (a diverged walk, "
                                "or a plant without motors) to identify from")
-        q, cur, volt = log.q.copy(), log.current.copy(), log.voltage.copy()
-        if noise is not None:
+        q, cur, volt = (log.q_ref if reference else log.q).copy(), log.current.copy(), log.voltage.copy()
+        if noise is not None and not reference:
             q += rng.normal(0.0, noise[0], q.shape)
             volt += rng.normal(0.0, noise[1], volt.shape)
         dt = float(np.median(np.diff(log.time)))
@@ -175,7 +177,7 @@ def _names(base: BaseParameters, model) -> tuple[str, ...]:
 
 def identify(logs, *, motors: bool = False, acceleration: str = "differentiated",
              noise: tuple[float, float] | None = None, seed: int = 0, stride: int = 1,
-             physical: bool = False, table: MotorBank | None = None) -> Identification:
+             physical: bool = False, table: MotorBank | None = None, estimator: str | None = None) -> Identification:
     """Estimate the thesis robot's base parameters from walk logs.
 
     Args:
@@ -190,6 +192,10 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         physical: Also fit a physically consistent robot and say whether the
             unconstrained estimate is one (:mod:`biped_pin.ident.physical`).
         table: The motors assumed known (Table 4.1 when omitted).
+        estimator: ``"iv"`` (instrumental variables: the regressor of the reference
+            motion as instruments, consistent under joint noise; the default with
+            differentiated rates) or ``"ls"`` (ordinary least squares, biased by noise
+            in the regressor, errors in variables; the default with logged rates).
 
     Raises:
         InvalidInput: Not thesis-robot logs, or logs without currents.
@@ -199,6 +205,10 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         raise InvalidParameter(f"acceleration = {acceleration!r}, expected 'differentiated' or 'logged'")
     if noise is not None and (len(noise) != 2 or not all(np.isfinite(noise)) or min(noise) < 0):
         raise InvalidParameter(f"noise = {noise!r}, expected (angle std [rad], voltage std [V]) >= 0")
+    if estimator is None:
+        estimator = "ls" if acceleration == "logged" else "iv"
+    if estimator not in ("iv", "ls"):
+        raise InvalidParameter(f"estimator = {estimator!r}, expected 'iv' or 'ls'")
     if isinstance(stride, bool) or not isinstance(stride, int) or stride < 1:
         raise InvalidParameter(f"stride = {stride!r}, expected a whole number >= 1")
     seq = list(logs) if isinstance(logs, (list, tuple)) else [logs]
@@ -223,18 +233,30 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         y = _link_torque(data, bank)
         true_full = parameters(model)
     Wb = base.columns(W)
-    est, *_ = np.linalg.lstsq(Wb, y, rcond=None)
+    if estimator == "iv":
+        # Instruments: the base regressor of the reference motion, which the controller
+        # knows without noise and which moves with the true motion: (Z^T W) theta = Z^T y.
+        ref = _samples(seq, "differentiated", None, seed, stride, reference=True)
+        Zf = stacked(model, ref["q"], ref["qd"], ref["qdd"])
+        Z = base.columns(np.hstack([Zf, motor_columns(ref["qd"], ref["qdd"])]) if motors else Zf)
+        ZW = Z.T @ Wb
+        est = np.linalg.solve(ZW, Z.T @ y)
+    else:
+        est, *_ = np.linalg.lstsq(Wb, y, rcond=None)
     res = y - Wb @ est
     dof = max(Wb.shape[0] - Wb.shape[1], 1)
     sigma2 = float(res @ res) / dof
-    norms = np.linalg.norm(Wb, axis=0)
-    cond = float(np.linalg.cond(Wb / np.where(norms > 0, norms, 1.0)))
-    cov = sigma2 * np.linalg.pinv(Wb.T @ Wb)
+    cond = float(np.linalg.cond(Wb))
+    if estimator == "iv":
+        ZWi = np.linalg.inv(ZW)
+        cov = sigma2 * ZWi @ (Z.T @ Z) @ ZWi.T
+    else:
+        cov = sigma2 * np.linalg.pinv(Wb.T @ Wb)
     phys, is_phys = None, None
     if physical:
         from biped_pin.ident.physical import consistent_fit
 
-        phys, is_phys = consistent_fit(model, base, Wb, y, est, motors)
+        phys, is_phys = consistent_fit(model, base, est, cov)
     return Identification(
         names=_names(base, model), estimate=est, std_error=np.sqrt(np.maximum(np.diag(cov), 0.0)),
         true=base.of(true_full), physical=phys, is_physical=is_phys, samples=int(data["q"].shape[0]),

@@ -89,31 +89,33 @@ def is_physical_body(theta10: Array, tol: float = 1e-12) -> bool:
     return bool(np.linalg.eigvalsh(_pseudo(np.asarray(theta10, dtype=float))).min() >= -tol)
 
 
-def consistent_fit(model, base: BaseParameters, Wb: Array, y: Array, estimate: Array,
-                   motors: bool) -> tuple[Array, bool]:
-    """(theta_b of the best physical robot, whether ``estimate`` is physical within 3 standard errors)."""
+def consistent_fit(model, base: BaseParameters, estimate: Array, cov: Array) -> tuple[Array, bool]:
+    """(theta_b of the physical robot nearest the estimate in the metric of its covariance,
+    whether the estimate is physical: that robot within 3 standard errors of every estimate)."""
     from scipy.optimize import least_squares
 
     nb = model.njoints - 1
-    Q, R = np.linalg.qr(Wb)
-    target = Q.T @ y
     B = base.matrix()
     n_motor = B.shape[1] - 10 * nb
+    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    floor = 1e-9 * np.abs(estimate) + 1e-12  # a noise-free fit's covariance is 0
+    C = cov + np.diag(floor**2)
+    Li = np.linalg.inv(np.linalg.cholesky(C))  # whitening: ||Li (theta_b - estimate)||
 
     def full(x: Array) -> Array:
         th = from_free(x[:10 * nb], nb)
         return np.concatenate([th, x[10 * nb:] ** 2]) if n_motor else th
 
     def residual(x: Array) -> Array:
-        return R @ (B @ full(x)) - target
+        return Li @ (B @ full(x) - estimate)
 
-    RB = R @ B
+    LB = Li @ B
 
     def jacobian(x: Array) -> Array:
         d = free_jacobian(x[:10 * nb], nb)
         if n_motor:
             d = np.block([[d, np.zeros((10 * nb, n_motor))], [np.zeros((n_motor, 10 * nb)), np.diag(2 * x[10 * nb:])]])
-        return RB @ d
+        return LB @ d
 
     x0 = to_free(parameters(model), nb)
     if n_motor:
@@ -121,11 +123,8 @@ def consistent_fit(model, base: BaseParameters, Wb: Array, y: Array, estimate: A
     sol = least_squares(residual, x0, jac=jacobian, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                         max_nfev=MAX_EVALUATIONS)
     theta_b = B @ full(sol.x)
-    res = y - Wb @ estimate
-    sigma2 = float(res @ res) / max(Wb.shape[0] - Wb.shape[1], 1)
-    std = np.sqrt(np.maximum(np.diag(sigma2 * np.linalg.pinv(Wb.T @ Wb)), 0.0))
     ok = bool(np.all(np.abs(theta_b - estimate) <= 3.0 * std + 1e-6 * np.abs(estimate) + 1e-9))
     return theta_b, ok
 
 
-__all__ = ["consistent_fit", "from_free", "is_physical_body", "to_free"]
+__all__ = ["consistent_fit", "free_jacobian", "from_free", "is_physical_body", "to_free"]

@@ -1,0 +1,71 @@
+"""An exciting motion: the thesis robot on a test stand, every joint on a Fourier series.
+
+A walk moves the joints along one family of postures, so some base parameters
+barely act on its torques (the torso's and pelvis's rotational inertias: the
+stacked regressor is ill conditioned, docs/identification.md). The classical
+remedy (Swevers et al. 1997) is a periodic exciting trajectory,
+
+    q_j(t) = q0_j + sum_k (a_jk sin(k w t) + b_jk (cos(k w t) - 1)),
+
+here with random coefficients of a given total amplitude, tracked by a law with
+the stance foot bolted to the stand (the welded plant, the thesis's base): a
+log :func:`biped_pin.ident.identify.identify` reads like a walk's.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidParameter
+
+Array = NDArray[np.float64]
+
+
+def fourier_reference(q0: Array, duration: float, dt: float = 1e-3, harmonics: int = 5,
+                      frequency: float = 0.2, amplitude: float = 0.2, seed: int = 0):
+    """A :class:`~biped_pin.sim.welded.JointTrajectory` of the Fourier series above.
+
+    Args:
+        q0: The posture it moves about [rad].
+        duration: [s]. dt: sample period [s].
+        harmonics: Number of harmonics; ``frequency`` the fundamental [Hz].
+        amplitude: Each joint's sum of |coefficients| [rad]: its largest excursion.
+        seed: The coefficients' random seed.
+    """
+    from biped_pin.sim.welded import JointTrajectory
+
+    if not (duration > 0 and dt > 0 and harmonics >= 1 and frequency > 0 and amplitude >= 0):
+        raise InvalidParameter(f"duration {duration}, dt {dt}, harmonics {harmonics}, frequency {frequency}, "
+                               f"amplitude {amplitude}: expected positive values")
+    rng = np.random.default_rng(seed)
+    n = q0.size
+    a, b = rng.uniform(-1, 1, (2, n, harmonics))
+    scale = amplitude / (np.abs(a).sum(axis=1) + np.abs(b).sum(axis=1))
+    a, b = a * scale[:, None], b * scale[:, None]
+    t = np.arange(int(round(duration / dt)) + 1) * dt
+    w = 2 * np.pi * frequency * np.arange(1, harmonics + 1)  # [rad/s]
+    S, C = np.sin(np.outer(t, w)), np.cos(np.outer(t, w))
+    q = q0 + S @ a.T + (C - 1) @ b.T
+    qd = (C * w) @ a.T - (S * w) @ b.T
+    qdd = -(S * w**2) @ a.T - (C * w**2) @ b.T
+    return JointTrajectory(t, q, qd, qdd)
+
+
+def exciting_log(robot, duration: float = 10.0, controller: str = "ct", seed: int = 0,
+                 amplitude: float = 0.2, dt: float = 1e-3):
+    """The thesis robot on its stand tracking :func:`fourier_reference` about (4.15), as a
+    :class:`~biped_pin.gait.log.WalkLog` (welded plant, Table 4.1's motors)."""
+    from biped_pin.control.gains import thesis_controllers
+    from biped_pin.gait.record import build_log
+    from biped_pin.gait.verdict import Criteria
+    from biped_pin.sim.plant import PlannedPhase, WeldedPlant
+
+    ref = fourier_reference(robot.q0, duration, dt, seed=seed, amplitude=amplitude)
+    phase = PlannedPhase(1, "ss-right", "first", 0.0, ref, np.zeros((ref.time.size, 3)))
+    law = thesis_controllers(robot)[controller] if isinstance(controller, str) else controller
+    run = WeldedPlant().run(robot, [phase], law, None, dt)
+    return build_log(robot, [phase], run, law.name, "welded", [], Criteria(plane="sagittal"))
+
+
+__all__ = ["exciting_log", "fourier_reference"]
