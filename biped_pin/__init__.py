@@ -56,6 +56,15 @@ _EXPORTS: dict[str, str] = {
     "WeldedPlant": "biped_pin.sim.plant",
     "ConstrainedPlant": "biped_pin.sim.plant",
     "IdealPlant": "biped_pin.sim.plant",
+    "ContactPlant": "biped_pin.sim.contact",
+    "FloatingContactPlant": "biped_pin.sim.contact_floating",
+    "SlotineLi": "biped_pin.control.adaptive",
+    "Criteria": "biped_pin.gait.verdict",
+    # identification
+    "identify": "biped_pin.ident.identify",
+    "Identification": "biped_pin.ident.identify",
+    "base_parameters": "biped_pin.ident.base",
+    "exciting_log": "biped_pin.ident.excitation",
     # walks and studies
     "plan": "biped_pin.gait.engine",
     "expand": "biped_pin.study.sweep",

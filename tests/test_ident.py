@@ -143,11 +143,20 @@ def test_a_physical_estimate_is_called_physical_and_an_impossible_one_is_not(rob
     assert ok is True
 
 
-def test_identification_rejects_what_it_cannot_use(robot):
+def test_identification_rejects_what_it_cannot_use(robot, ct_walk):
+    import dataclasses
+
     with pytest.raises(InvalidParameter, match="acceleration"):
-        identify(walk(robot, 1), acceleration="guessed")
+        identify(ct_walk, acceleration="guessed")
+    with pytest.raises(InvalidParameter, match="estimator"):
+        identify(ct_walk, estimator="ml")
     with pytest.raises(InvalidInput, match="no walk logs"):
         identify([])
+    with pytest.raises(InvalidInput, match="thesis robot"):
+        identify(dataclasses.replace(ct_walk, robot="talos_legs"))
+    no_motors = dataclasses.replace(ct_walk, current=np.full_like(ct_walk.current, np.nan))
+    with pytest.raises(InvalidInput, match="no finite currents"):
+        identify(no_motors)
 
 
 @pytest.fixture(scope="module")
@@ -193,3 +202,23 @@ def test_an_exciting_motion_conditions_the_regressor_and_predicts_another_walk(r
         p, m = identify(logs).predict(pd)
         rms[key] = float(np.sqrt(np.mean((p - m) ** 2)) / np.sqrt(np.mean(m**2)))  # relative to the torques
     assert rms["both"] < 0.02 and rms["both"] < 0.2 * rms["walk"], rms
+
+
+def test_the_cli_identifies_from_a_log_and_writes_the_table_and_figure(robot, ct_walk, tmp_path):
+    import csv
+
+    from tests.helpers import run_cli
+
+    path = ct_walk.save(tmp_path / "walk.npz")
+    r = run_cli("identify", str(path), "--accel", "logged", "--physical", "--out", str(tmp_path / "idn"))
+    assert r.returncode == 0, r.stderr
+    assert "25 base parameters" in r.stdout and "the estimate is physical" in r.stdout
+    with open(tmp_path / "idn" / "identification.csv", encoding="utf-8") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["parameter", "estimate", "std_error", "true", "relative_error"]
+    assert len(rows) == 26
+    a1 = next(r for r in rows if r[0] == "-A1")
+    assert float(a1[1]) == pytest.approx(-0.25375, rel=1e-8)
+    assert (tmp_path / "idn" / "identification_torques.png").stat().st_size > 10_000
+    bad = run_cli("identify", str(path), "--noise", "1e-4", "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and "--noise" in bad.stderr and not (tmp_path / "x").exists()

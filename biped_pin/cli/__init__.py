@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from biped_pin import __version__
 from biped_pin.cli import info
 from biped_pin.cli.common import Parser, Terminated, nonnegative_float, positive_float, positive_int
+from biped_pin.cli.identify import identify_verb
 from biped_pin.cli.study import sweep_verb
 from biped_pin.cli.walk import view_verb, walk_verb
 from biped_pin.errors import BipedError
@@ -82,6 +83,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--x", help="parameter along the plot's x axis")
     p.add_argument("--y", help="parameter along the plot's y axis")
     p.set_defaults(func=sweep_verb)
+
+    p = sub.add_parser("identify", help="estimate the thesis robot's base parameters from walk logs (Appendix A)")
+    p.add_argument("logs", nargs="+", metavar="LOG", help="walk logs (.npz) of the thesis robot")
+    p.add_argument("--motors", action="store_true",
+                   help="also estimate the rotor inertias, viscous frictions, Ra and Kb")
+    p.add_argument("--accel", choices=["differentiated", "logged"], default="differentiated",
+                   help="rates: Savitzky-Golay of q (default, as a real robot's log) or the plant's own")
+    p.add_argument("--noise", help="ANGLE_RAD,VOLTAGE_V: Gaussian noise added to q and V first (e.g. 1e-4,0.05)")
+    p.add_argument("--seed", type=int, default=0, help="the noise's seed (default 0)")
+    p.add_argument("--physical", action="store_true", help="also fit a physically consistent robot")
+    p.add_argument("--out", default="out/identification", help="output folder (default out/identification)")
+    p.set_defaults(func=identify_verb)
 
     p = sub.add_parser("robots", help="list the bipeds that can be loaded; --compare for the comparison table")
     p.add_argument("--compare", action="store_true", help="also print the comparison with the thesis robot")

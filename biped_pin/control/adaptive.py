@@ -44,7 +44,7 @@ class SlotineLi(Controller):
     name = "adaptive (Slotine-Li)"
     compensates_motor_inertia = True
 
-    def __init__(self, model: pin.Model, lam: ArrayLike = 20.0, kd: ArrayLike = 20.0, gamma: ArrayLike = 0.5,
+    def __init__(self, model: pin.Model, lam: ArrayLike = 50.0, kd: ArrayLike = 50.0, gamma: ArrayLike = 2.0,
                  base=None):
         from biped_pin.ident.base import base_parameters
         from biped_pin.ident.regressor import parameters
@@ -58,14 +58,19 @@ class SlotineLi(Controller):
         if not np.all(np.isfinite(g)) or np.any(g <= 0):
             raise InvalidParameter(f"gamma = {gamma!r}, expected finite values > 0")
         self.gamma = g
-        self.reset()
+        self.restart()
 
     def reset(self) -> None:
-        """Back to the starting table."""
-        self.theta = self.theta0.copy()
+        """A new phase begins (its time from 0): the estimate carries over, as it must
+        over a walk's steps; :meth:`restart` goes back to the starting table."""
         self._t: float | None = None
         self._qdd_r: Array | None = None
         self.s: Array | None = None
+
+    def restart(self) -> None:
+        """Back to the starting table, before a new experiment."""
+        self.theta = self.theta0.copy()
+        self.reset()
 
     def sliding(self, q: Array, qd: Array, ref: JointReference) -> tuple[Array, Array, Array, Array]:
         """(e, s, qd_r, qdd_r) at the state and reference."""

@@ -1,0 +1,86 @@
+"""``biped-pin identify``: the thesis robot's base parameters from walk logs."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from biped_pin.cli.common import Staging, output_folder, report, usage
+
+
+NAME_WIDTH = 48  # characters of a parameter's name on the console
+
+
+def _noise(text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        parts = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        parts = ()
+    if len(parts) != 2 or not all(np.isfinite(parts)) or min(parts) < 0:
+        usage(f"argument --noise: {text!r}, expected ANGLE_RAD,VOLTAGE_V, two numbers >= 0 (e.g. 1e-4,0.05)")
+    return parts  # type: ignore[return-value]
+
+
+def identify_verb(args: argparse.Namespace) -> int:
+    """Identify, print the table, write it (CSV) and the torque figure."""
+    from biped_pin.gait.log import WalkLog
+    from biped_pin.ident.identify import identify
+
+    noise = _noise(args.noise)
+    out = output_folder(args.out, "--out")
+    for path in args.logs:
+        if not Path(path).is_file():
+            usage(f"argument LOG: {path!r} is not a file, expected a walk log (.npz) written by 'biped-pin walk'")
+    logs = [WalkLog.load(p) for p in args.logs]
+    idn = identify(logs, motors=args.motors, acceleration=args.accel, noise=noise, seed=args.seed,
+                   physical=args.physical)
+    rows = [("parameter", "estimate", "std_error", "true", "relative_error")]
+    for name, e, s, t, r in zip(idn.names, idn.estimate, idn.std_error, idn.true, idn.relative_error):
+        rows.append((name, f"{e:.9g}", f"{s:.3g}", f"{t:.9g}", f"{r:.3g}"))
+    for r in rows:  # the console shows a combination's first terms; the CSV has it whole
+        name = r[0] if len(r[0]) <= NAME_WIDTH else r[0][:NAME_WIDTH - 3] + "..."
+        print(f"{name:<{NAME_WIDTH}}  {r[1]:>14}  {r[2]:>10}  {r[3]:>14}  {r[4]:>10}")
+    print(f"{idn.base.rank} base parameters from {idn.samples} samples; condition number {idn.condition:.3g}; "
+          f"torque residual {idn.residual_rms:.3g} N m (rms)")
+    if idn.electrical is not None:
+        print("Ra [ohm]:", np.array2string(idn.electrical["Ra"], precision=4),
+              " Kb [V s/rad]:", np.array2string(idn.electrical["Kb"], precision=5))
+    if idn.is_physical is not None:
+        print("the estimate is " + ("physical" if idn.is_physical else
+                                    "NOT physical: no robot with positive masses and inertias reproduces it"))
+    stage = Staging(out)
+    with stage as tmp:
+        with open(tmp / "identification.csv", "w", newline="", encoding="utf-8") as fh:
+            csv.writer(fh).writerows(rows)
+        _figure(idn, logs[0], args.accel, tmp / "identification_torques.png")
+    report(stage.written)
+    return 0
+
+
+def _figure(idn, log, acceleration: str, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    predicted, measured = idn.predict(log, acceleration=acceleration)
+    t = log.time[: measured.shape[0]]
+    fig, axes = plt.subplots(7, 1, figsize=(8, 12), sharex=True)
+    for j, ax in enumerate(axes):
+        ax.plot(t, measured[:, j], lw=1.2, label="measured (motor model)")
+        ax.plot(t, predicted[:, j], lw=0.8, ls="--", label="predicted (Y_b theta_b)")
+        ax.set_ylabel(f"tau{j + 1} [N m]")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Joint torques of the first log: measured and predicted by the estimate")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+__all__ = ["identify_verb"]
