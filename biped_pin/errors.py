@@ -9,6 +9,7 @@ from __future__ import annotations
 
 __all__ = [
     "BipedError",
+    "InfeasiblePlan",
     "InvalidDesign",
     "InvalidInput",
     "InvalidParameter",
@@ -49,3 +50,7 @@ class UnreachableTarget(BipedError, ValueError):
 
 class SingularConfiguration(BipedError, ValueError):
     """A Jacobian is singular (a straight knee) where it has to be inverted."""
+
+
+class InfeasiblePlan(BipedError, ValueError):
+    """No motion of the planner's model keeps the ZMP inside the supports at the asked timing."""

@@ -1,0 +1,106 @@
+"""The ZMP planners: footsteps, Kajita's preview control, and the ZMP-constrained LIPM QP."""
+
+import numpy as np
+import pytest
+
+from biped_pin.errors import InfeasiblePlan, InvalidParameter
+from biped_pin.planners.footsteps import Footstep, side_steps, straight, timeline, to_target
+from biped_pin.planners.lipm_mpc import _halfplanes, plan_lipm, preview_plan, resample
+from biped_pin.planners.preview import KAJITA, cart_table, preview_gains, preview_track
+
+SOLE = np.array([[0.1, 0.065], [-0.1, 0.065], [-0.1, -0.065], [0.1, -0.065]])  # Talos's rectangle [m]
+RIGHT, LEFT = Footstep("right", 0.0, -0.1), Footstep("left", 0.0, 0.1)
+
+
+def margins(plan, supports):
+    """The ZMP's distance inside its support polygon at each sample [m]."""
+    out = []
+    for t, p in zip(plan.time, plan.zmp):
+        s = next((s for s in supports if s.start <= t < s.end), supports[-1])
+        a, b = _halfplanes(s.polygon)
+        out.append((b - a @ p).min())
+    return np.array(out)
+
+
+def test_kajitas_preview_gain_is_negligible_past_its_preview_time():
+    """Kajita et al. 2003, Fig. 6 (z_c = 0.814 m, T = 5 ms, Qe = 1, R = 1e-6): the preview
+    gain Gd(j) decays so that what lies beyond 1.6 s carries under 1 % of it (why the paper
+    previews 1.6 s); its integral gain equals -Gd(1) by the servo form's construction."""
+    long = preview_gains(KAJITA["dt"], KAJITA["height"], qe=KAJITA["qe"], r=KAJITA["r"], preview=4.0)
+    k = int(round(1.6 / KAJITA["dt"]))
+    assert np.abs(long.gd[k:]).sum() < 0.01 * np.abs(long.gd).sum()
+    assert long.gd[0] == pytest.approx(-long.gi)
+    assert np.argmax(np.abs(long.gd)) > 0  # the gain peaks ahead: the preview looks forward
+
+
+def test_the_preview_controller_tracks_a_staircase_zmp_reference():
+    """Kajita's Fig. 7 setting (the parameters above): a ZMP reference stepping 0.1 m every
+    second. The ZMP settles on each stair (integral action: zero steady error), the CoM
+    starts moving before the ZMP steps (the preview), and the ZMP is the cart-table's
+    output c - (z_c / g) c''."""
+    g = preview_gains(KAJITA["dt"], KAJITA["height"], qe=KAJITA["qe"], r=KAJITA["r"], preview=KAJITA["preview"])
+    t = np.arange(0, 6, KAJITA["dt"])
+    ref = 0.1 * np.clip(np.floor(t), 0, 3) * (t >= 2)
+    plan = preview_track(g, ref)
+    for stair in (2, 3, 4, 5.9):
+        k = int(round((stair - 0.05) / KAJITA["dt"]))
+        assert abs(plan.zmp[k] - ref[k]) < 2e-3, (stair, plan.zmp[k], ref[k])
+    before = int(round(1.95 / KAJITA["dt"]))
+    assert plan.state[before, 0] > 0.01  # the CoM already moves 50 ms before the first stair
+    A, B, C = cart_table(KAJITA["dt"], KAJITA["height"])
+    np.testing.assert_allclose(plan.zmp, plan.state @ C[0], atol=1e-12)
+
+
+def test_the_qp_keeps_the_zmp_in_every_support_and_obeys_the_lipm_exactly():
+    """Talos's sole, 4 steps of 0.35 m at 0.6 s single and 0.1 s double supports: the ZMP
+    never comes closer than the 10 mm margin to an edge, sampled at 1 ms (between the QP's
+    50 ms nodes as well); the CoM obeys c'' = g / z_c (c - p) exactly, ends at rest."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.35), 0.6, 0.1, SOLE)
+    plan = plan_lipm(sup, 0.85)
+    fine = resample(plan, np.arange(0, plan.time[-1], 1e-3))
+    assert margins(fine, sup).min() >= 0.01 - 1e-9
+    np.testing.assert_allclose(fine.acc, 9.81 / 0.85 * (fine.com - fine.zmp), atol=1e-9)
+    # The rates are the position's derivatives (central differences, 10 us, off the knots).
+    t = np.arange(0.013, plan.time[-1] - 0.1, 0.05)
+    h = 1e-5
+    up, down, mid = resample(plan, t + h), resample(plan, t - h), resample(plan, t)
+    np.testing.assert_allclose((up.com - down.com) / (2 * h), mid.vel, atol=1e-7)
+    np.testing.assert_allclose((up.vel - down.vel) / (2 * h), mid.acc, atol=1e-6)
+    np.testing.assert_allclose(plan.com[-1], sup[-1].zmp_to, atol=1e-9)
+    np.testing.assert_allclose(plan.vel[-1], 0.0, atol=1e-9)
+    np.testing.assert_allclose(fine.dcm, fine.com + fine.vel / np.sqrt(9.81 / 0.85), atol=1e-12)
+
+
+def test_a_step_longer_than_the_support_allows_is_infeasible():
+    """0.8 m steps at 0.3 s single supports with 50 ms double supports: the DCM cannot get
+    from one sole to the next without the ZMP leaving them, and the planner says so."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.8), 0.3, 0.05, SOLE)
+    with pytest.raises(InfeasiblePlan, match="0.825 m with 0.30 s single supports"):
+        plan_lipm(sup, 0.85)
+
+
+def test_preview_control_follows_the_reference_but_nothing_bounds_its_zmp():
+    """At the same fast timing the preview plan (no constraints) lets the ZMP out of the
+    supports where the QP keeps it 10 mm in."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.35), 0.6, 0.1, SOLE)
+    assert margins(preview_plan(sup, 0.85), sup).min() < 0.0
+    slow = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.2), 2.0, 2.0, SOLE)
+    assert margins(preview_plan(slow, 0.85), slow).min() > 0.05
+
+
+def test_footsteps_straight_sideways_and_to_a_target():
+    steps = straight(RIGHT, LEFT, 3, 0.2)
+    assert [s.side for s in steps] == ["left", "right", "left", "right"]
+    assert [round(s.x, 9) for s in steps] == [0.2, 0.4, 0.6, 0.6]  # the last brings the feet together
+    side = side_steps(RIGHT, LEFT, 2, 0.1)
+    assert [s.side for s in side] == ["left", "right", "left", "right"] and side[-1].y == pytest.approx(0.1)
+    turn = to_target(RIGHT, LEFT, 0.5, 0.2, 0.6, max_length=0.15, max_yaw=0.25)
+    end = {s.side: s for s in turn[-2:]}
+    mid = np.array([(end["left"].x + end["right"].x) / 2, (end["left"].y + end["right"].y) / 2])
+    np.testing.assert_allclose(mid, [0.5, 0.2], atol=1e-12)
+    assert end["left"].yaw == pytest.approx(0.6) and end["right"].yaw == pytest.approx(0.6)
+    assert np.hypot(end["left"].x - end["right"].x, end["left"].y - end["right"].y) == pytest.approx(0.2)
+    for a, b in zip(turn, turn[1:]):
+        assert abs(b.yaw - a.yaw) <= 0.25 + 1e-12
+    with pytest.raises(InvalidParameter):
+        straight(RIGHT, LEFT, 0, 0.2)
