@@ -49,6 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
                         "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
+    p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default="thesis",
+                   help="CoM planner: the thesis's pendulum (default), ZMP preview control or the ZMP-constrained "
+                        "LIPM QP (floating-base robots)")
     p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
                    help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "
                         "planar criterion)")

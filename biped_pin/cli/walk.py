@@ -57,7 +57,8 @@ def walk_verb(args: argparse.Namespace) -> int:
     stage = Staging(out)
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
-                   criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"))
+                   criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
+                   planner=getattr(args, "planner", "thesis"))
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))

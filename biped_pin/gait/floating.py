@@ -39,12 +39,22 @@ from biped_pin.sim.welded import JointTrajectory
 Array = NDArray[np.float64]
 
 
+PLANNERS = ("thesis", "preview", "mpc")
+"""The CoM planners of a floating-base walk: the thesis's pendulum with blended double
+supports, Kajita's ZMP preview control, and the ZMP-constrained LIPM QP (both axes)."""
+
+
 def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendulum: SpringFootPendulum,
-                  poles: Sequence[float], observer_poles: Sequence[float]) -> list[PlannedPhase]:
+                  poles: Sequence[float], observer_poles: Sequence[float], planner: str = "thesis"
+                  ) -> list[PlannedPhase]:
     """The phases of a floating-base walk (see the module docstring), sampled at ``dt`` [s].
 
     The state machine is advanced through the walk; its transitions are the walk's.
+    ``planner`` (:data:`PLANNERS`) plans the CoM; the footsteps and the swing soles are
+    the same for all three.
     """
+    if planner not in PLANNERS:
+        raise InvalidParameter(f"planner = {planner!r}, expected one of {list(PLANNERS)}")
     if gait.ds_duration <= 0:
         raise InvalidParameter(f"{b.name}: a floating-base robot needs double supports, gait.ds_duration = "
                                f"{gait.ds_duration} s, expected > 0")
@@ -110,6 +120,8 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
             sole[swing] = end
             com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
 
+    if planner != "thesis":
+        samples = _lipm_com(b, samples, starts, planner, h, dt)
     solve = numeric_ik(getattr(b, "ik", "dls"))  # the robot's IK provider
     q = b.q0.copy()
     Q = np.empty((len(samples), m.nq))
@@ -134,4 +146,50 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
     return phases
 
 
-__all__ = ["plan_floating"]
+def _lipm_com(b, samples, starts, planner: str, h: float, dt: float):
+    """The samples with their CoM from a LIPM planner over the walk's supports, at height h."""
+    from biped_pin.planners.footsteps import Support
+    from biped_pin.planners.lipm_mpc import plan_lipm, preview_plan, resample
+
+    polys = {leg: b.support_polygon(leg) for leg in ("right", "left")}
+
+    def placed(leg: str, T: pin.SE3) -> Array:
+        return polys[leg] @ T.rotation[:2, :2].T + T.translation[:2]
+
+    first = {}
+    for x in samples:
+        first.setdefault(x[5], x)
+    end_time = samples[-1][0] + dt
+    supports = []
+    for i, (_state, phase, _kind, start) in enumerate(starts):
+        stop = starts[i + 1][3] if i + 1 < len(starts) else end_time
+        feet = first[i][3]
+        if phase == "ds":
+            from scipy.spatial import ConvexHull
+
+            P = np.vstack([placed(leg, feet[leg]) for leg in ("right", "left")])
+            supports.append(["ds", start, stop, P[ConvexHull(P).vertices]])
+        else:
+            stance = phase[3:]
+            supports.append([phase, start, stop, placed(stance, feet[stance])])
+    centres = [s[3].mean(axis=0) for s in supports]
+    start_xy = np.array(samples[0][2][:2])
+    centres[0] = start_xy  # the ZMP starts below the standing CoM
+    out = []
+    for i, (phase, start, stop, poly) in enumerate(supports):
+        if phase != "ds":
+            c = centres[i]
+            out.append(Support(start, stop, phase, poly, c, c))
+            continue
+        prev = centres[i - 1] if i > 0 else centres[i]
+        nxt = centres[i + 1] if i + 1 < len(supports) else centres[i]
+        out.append(Support(start, stop, phase, poly, prev, nxt, late=(i == 0)))
+    height = h - float(np.mean([first[0][3][leg].translation[2] for leg in ("right", "left")]))
+    g = float(np.linalg.norm(b.robot.model.gravity.linear))
+    plan = plan_lipm(out, height, g=g, start=start_xy) if planner == "mpc" else \
+        preview_plan(out, height, g=g, start=start_xy)
+    com = resample(plan, np.array([x[0] for x in samples])).com
+    return [(x[0], x[1], np.array([com[k, 0], com[k, 1], h]), x[3], x[4], x[5]) for k, x in enumerate(samples)]
+
+
+__all__ = ["PLANNERS", "plan_floating"]

@@ -116,13 +116,15 @@ class Support:
 
 
 def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: float, ds: float,
-             sole: Array, sole_left: Array | None = None) -> list[Support]:
+             sole: Array, sole_left: Array | None = None, first_ds: float | None = None) -> list[Support]:
     """The supports of a walk along ``steps`` from the standing feet (see the module docstring).
 
     Args:
         right, left: The standing footsteps. steps: The footsteps, in order.
         ss, ds: Single- and double-support durations [s] (> 0).
         sole, sole_left: The soles' polygons in their own frames (K, 2) [m].
+        first_ds: The first double support's duration [s] (``ds`` by default): the
+            standstill a preview controller needs to prepare (about its preview time).
     """
     from scipy.spatial import ConvexHull
 
@@ -142,8 +144,9 @@ def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: flo
     t, out = 0.0, []
     mid = (centre(right) + centre(left)) / 2
     first = centre(feet["left" if steps and steps[0].side == "right" else "right"]) if steps else mid
-    out.append(Support(t, t + ds, "ds", hull(), mid, first, late=True))
-    t += ds
+    d0 = ds if first_ds is None else first_ds
+    out.append(Support(t, t + d0, "ds", hull(), mid, first, late=True))
+    t += d0
     for k, step in enumerate(steps):
         stance = "left" if step.side == "right" else "right"
         c = centre(feet[stance])

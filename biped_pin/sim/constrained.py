@@ -133,7 +133,11 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
     q, v = plan_q[0].copy(), np.zeros(m.nv)
     active: tuple[str, ...] | None = None
     models = datas = None
+    N_run = N
     for k, t in enumerate(times):
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            N_run = k  # the state diverged: the run ends here, the verdict says so
+            break
         sides = tuple(plan_sides[plan.index(t)])
         if sides != active:
             models, datas = constraints(sides, q)
@@ -158,4 +162,9 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
         err[k] = float(np.abs(pin.difference(m, q, qr)).max())
         v = v + dt * a
         q = pin.integrate(m, q, v * dt)
-    return ConstrainedRun(times, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)
+    n = max(N_run, 2) if N_run < N else N
+    cut = [x[:n] for x in (times, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)]
+    if N_run < 2:  # diverged at once: keep two samples, the second one marked non-finite
+        for x in cut[1:]:
+            x[N_run:] = np.nan
+    return ConstrainedRun(*cut)

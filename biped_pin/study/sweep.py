@@ -36,7 +36,7 @@ ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "t
               "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
               "thigh_length": ("thigh", "length")}
 CONTROL_KEYS = ("controller", "omega", "omega_i")
-RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge")
+RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner")
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
 """Every parameter a sample may set."""
 
@@ -49,6 +49,18 @@ METRICS = ("completed", "verdict", "verdict_time_s", "reason", "min_zmp_margin_m
 
 
 def _check_value(name: str, value: Any) -> None:
+    if name == "robot":
+        from biped_pin.robot.registry import REGISTRY
+
+        if value not in REGISTRY:
+            raise InvalidParameter(f"parameter robot = {value!r}, expected one of {sorted(REGISTRY)}")
+        return
+    if name == "planner":
+        from biped_pin.gait.floating import PLANNERS
+
+        if value not in PLANNERS:
+            raise InvalidParameter(f"parameter planner = {value!r}, expected one of {list(PLANNERS)}")
+        return
     if name == "plant":
         from biped_pin.sim.plant import CONTACT_PLANTS, PLANTS
 
@@ -135,7 +147,15 @@ def _robot_for(sample: Mapping[str, Any]):
     from biped_pin.robot.params import THESIS_PARAMS
     from biped_pin.robot.registry import load_robot
 
+    name = str(sample.get("robot", "thesis"))
     key = tuple(sorted((k, sample[k]) for k in ROBOT_KEYS if k in sample))
+    if name != "thesis":
+        if key:
+            raise InvalidParameter(f"parameters {[k for k, _ in key]} change the thesis robot's Table 2.1; "
+                                   f"robot = {name!r} has its own")
+        if name not in _ROBOTS:
+            _ROBOTS[name] = load_robot(name)  # type: ignore[index]
+        return _ROBOTS[name]  # type: ignore[index]
     if key not in _ROBOTS:
         params = THESIS_PARAMS
         for name, value in key:
@@ -163,16 +183,22 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
     row.update({m: nan for m in METRICS})
     try:
         robot = _robot_for(sample)
-        gait = WalkGait(**{k: float(sample[k]) for k in GAIT_KEYS if k in sample})
-        pend = SpringFootPendulum(**{PENDULUM_KEYS[k]: float(sample[k]) for k in PENDULUM_KEYS if k in sample})
+        from biped_pin.gait.engine import default_gait
+
+        gait = replace(default_gait(robot), **{k: float(sample[k]) for k in GAIT_KEYS if k in sample})
+        # The thesis's pendulum (Table 3.1) for the thesis robot; a floating robot's derived one unless set.
+        pend = SpringFootPendulum(**{PENDULUM_KEYS[k]: float(sample[k]) for k in PENDULUM_KEYS if k in sample}) \
+            if robot.base == "welded" or any(k in sample for k in PENDULUM_KEYS) else None
         law = thesis_controllers(robot, omega=float(sample.get("omega", OMEGA)),
-                                 omega_i=float(sample.get("omega_i", OMEGA_I)))[sample["controller"]]
+                                 omega_i=float(sample.get("omega_i", OMEGA_I)))[sample["controller"]] \
+            if robot.base == "welded" else sample["controller"]
         with np.errstate(all="ignore"):
             log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
                        poles=tuple(sample.get("poles", THESIS_POLES)),
                        observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
                        plant=sample.get("plant"), criteria=Criteria(friction=float(sample.get("friction", 1.0)),
-                                                                    plane=str(sample.get("judge", "3d"))))
+                                                                    plane=str(sample.get("judge", "3d"))),
+                       planner=str(sample.get("planner", "thesis")))
         err = log.q - log.q_ref
         dt = float(log.time[1] - log.time[0])
         finite = bool(np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.tau)))
@@ -187,7 +213,8 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
             # Energy drawn from the supply: the integral of sum V i dt [J].
             energy_J=float(np.sum(log.voltage * log.current) * dt) if finite else nan,
             rms_tracking_error_rad=float(np.sqrt(np.mean(err**2))) if finite else nan,
-            distance_m=float(log.landmark("torso_point")[-1, 0] - log.landmark("torso_point")[0, 0]) if finite else nan,
+            distance_m=float(np.subtract(*log.landmark("torso_point" if robot.base == "welded" else "base")[[-1, 0], 0]))
+            if finite else nan,
         )
         row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
                    reason="" if log.walks else log.verdict_line())
