@@ -8,8 +8,15 @@ from biped_pin import InvalidInput, InvalidParameter, walk
 from biped_pin.ident.base import base_parameters
 from biped_pin.ident.identify import identify
 from biped_pin.ident.physical import from_free, is_physical_body
-from biped_pin.ident.regressor import (mixed_regressor, parameter_names, parameters, regressor, stacked,
-                                       thesis_groups, with_parameters)
+from biped_pin.ident.regressor import (
+    mixed_regressor,
+    parameter_names,
+    parameters,
+    regressor,
+    stacked,
+    thesis_groups,
+    with_parameters,
+)
 
 
 @pytest.fixture(scope="module")

@@ -10,7 +10,6 @@ import numpy as np
 
 from biped_pin.cli.common import Staging, output_folder, report, usage
 
-
 NAME_WIDTH = 48  # characters of a parameter's name on the console
 
 

@@ -62,7 +62,8 @@ class SlotineLi(Controller):
 
     def reset(self) -> None:
         """A new phase begins (its time from 0): the estimate carries over, as it must
-        over a walk's steps; :meth:`restart` goes back to the starting table."""
+        over a walk's steps; :meth:`restart` goes back to the starting table.
+        """
         self._t: float | None = None
         self._qdd_r: Array | None = None
         self.s: Array | None = None
@@ -94,7 +95,8 @@ class SlotineLi(Controller):
 
     def lyapunov(self, q: Array, qd: Array, ref: JointReference, theta_true: Array, H: Array) -> float:
         """V of the module docstring at this state [J], with the true base parameters and the
-        inertia matrix H (the rotor inertias included) the plant has."""
+        inertia matrix H (the rotor inertias included) the plant has.
+        """
         e, s, _, _ = self.sliding(q, qd, ref)
         dt = self.theta - theta_true
         return float(0.5 * s @ H @ s + e @ (self.lam * self.kd * e) + 0.5 * dt @ (dt / self.gamma))

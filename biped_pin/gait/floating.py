@@ -156,7 +156,7 @@ def _lipm_com(b, samples, starts, planner: str, h: float, dt: float):
     def placed(leg: str, T: pin.SE3) -> Array:
         return polys[leg] @ T.rotation[:2, :2].T + T.translation[:2]
 
-    first = {}
+    first: dict[int, tuple] = {}
     for x in samples:
         first.setdefault(x[5], x)
     end_time = samples[-1][0] + dt

@@ -123,7 +123,8 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
     cog_ref = world_points(cog_base, run.base_placement, run.mirrored)
     zm, sm, lm = support_margins(biped, phase, run.zmp, soles, run.lifted, run.sole_force)
     provisional = WalkLog(
-        robot=biped.name, controller=controller, plant=plant, time=run.time, q=run.q, qd=run.qd, qdd=run.qdd, q_ref=run.q_ref,
+        robot=biped.name, controller=controller, plant=plant, time=run.time, q=run.q, qd=run.qd, qdd=run.qdd,
+        q_ref=run.q_ref,
         tau=run.tau, voltage=run.voltage, current=run.current, phase=phase, state=state,
         step_index=idx.astype(np.int64), base_placement=run.base_placement, mirrored=run.mirrored,
         sole_placement=soles, ground_force=run.ground_force, sole_force=run.sole_force, sole_cop=run.sole_cop, zmp=run.zmp,

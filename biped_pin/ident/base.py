@@ -101,7 +101,8 @@ def independent_columns(W: Array, tol: float = RANK_TOLERANCE) -> NDArray[np.int
 def motor_columns(QD: Array, QDD: Array) -> Array:
     """The columns of the motors' unknowns, stacked like :func:`stacked`: per joint j, the
     reflected rotor inertia r^2 Jm (its column qdd_j) and the viscous friction r^2 fm
-    (qd_j), (N nv, 2 nv)."""
+    (qd_j), (N nv, 2 nv).
+    """
     n, nv = QD.shape
     out = np.zeros((n, nv, 2 * nv))
     idx = np.arange(nv)
@@ -140,7 +141,8 @@ def base_parameters(model: pin.Model, samples: int = 200, seed: int = 0, tol: fl
         names = names + motor_names(model)
     ind = independent_columns(W, tol)
     dep = np.setdiff1d(np.arange(W.shape[1]), ind)
-    K = np.linalg.lstsq(W[:, ind], W[:, dep], rcond=None)[0] if dep.size else np.zeros((ind.size, 0))
+    K = np.asarray(np.linalg.lstsq(W[:, ind], W[:, dep], rcond=None)[0] if dep.size else np.zeros((ind.size, 0)),
+                   dtype=np.float64)
     K[np.abs(K) < 1e-12] = 0.0
     return BaseParameters(ind, dep, K, tuple(names), tol)
 

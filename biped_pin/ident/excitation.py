@@ -28,8 +28,10 @@ def fourier_reference(q0: Array, duration: float, dt: float = 1e-3, harmonics: i
 
     Args:
         q0: The posture it moves about [rad].
-        duration: [s]. dt: sample period [s].
-        harmonics: Number of harmonics; ``frequency`` the fundamental [Hz].
+        duration: [s].
+        dt: Sample period [s].
+        harmonics: Number of harmonics.
+        frequency: The fundamental [Hz].
         amplitude: Each joint's sum of |coefficients| [rad]: its largest excursion.
         seed: The coefficients' random seed.
     """
@@ -43,7 +45,7 @@ def fourier_reference(q0: Array, duration: float, dt: float = 1e-3, harmonics: i
     a, b = rng.uniform(-1, 1, (2, n, harmonics))
     scale = amplitude / (np.abs(a).sum(axis=1) + np.abs(b).sum(axis=1))
     a, b = a * scale[:, None], b * scale[:, None]
-    t = np.arange(int(round(duration / dt)) + 1) * dt
+    t: Array = np.arange(int(round(duration / dt)) + 1, dtype=float) * dt
     w = 2 * np.pi * frequency * np.arange(1, harmonics + 1)  # [rad/s]
     S, C = np.sin(np.outer(t, w)), np.cos(np.outer(t, w))
     q = q0 + S @ a.T + (C - 1) @ b.T
@@ -55,7 +57,8 @@ def fourier_reference(q0: Array, duration: float, dt: float = 1e-3, harmonics: i
 def exciting_log(robot, duration: float = 10.0, controller: str = "ct", seed: int = 0,
                  amplitude: float = 0.2, dt: float = 1e-3):
     """The thesis robot on its stand tracking :func:`fourier_reference` about (4.15), as a
-    :class:`~biped_pin.gait.log.WalkLog` (welded plant, Table 4.1's motors)."""
+    :class:`~biped_pin.gait.log.WalkLog` (welded plant, Table 4.1's motors).
+    """
     from biped_pin.control.gains import thesis_controllers
     from biped_pin.gait.record import build_log
     from biped_pin.gait.verdict import Criteria

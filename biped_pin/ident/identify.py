@@ -85,7 +85,8 @@ class Identification:
     def predict(self, log, acceleration: str = "differentiated", motors: MotorBank | None = None
                 ) -> tuple[Array, Array]:
         """(predicted, measured) link torques [N m] (N, 7) of another walk log, from this estimate
-        (its rates as :func:`identify` takes them; ``motors``: the known motors, Table 4.1 by default)."""
+        (its rates as :func:`identify` takes them; ``motors``: the known motors, Table 4.1 by default).
+        """
         data = _samples([log], acceleration, None, 0, 1)
         W = stacked(_model(), data["q"], data["qd"], data["qdd"])
         if self.base.rank != self.estimate.size:
@@ -109,7 +110,8 @@ def _model():
 
 def _rates(q: Array, voltage: Array, step: NDArray[np.int64], dt: float) -> tuple[Array, ...]:
     """Savitzky-Golay q, qd, qdd of q within each phase, and the voltages through the same
-    filter (a parallel filter: the torque equation then holds between smoothed signals)."""
+    filter (a parallel filter: the torque equation then holds between smoothed signals).
+    """
     from scipy.signal import savgol_filter
 
     out = [np.empty_like(q) for _ in range(4)]
@@ -128,7 +130,8 @@ def _rates(q: Array, voltage: Array, step: NDArray[np.int64], dt: float) -> tupl
 def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | None, seed: int,
              stride: int, reference: bool = False) -> dict[str, Array]:
     """The signals of the logs, stacked: q, qd, qdd, current, voltage (``reference``: q is the
-    logged reference q_ref, never noisy, and its rates are differentiated)."""
+    logged reference q_ref, never noisy, and its rates are differentiated).
+    """
     rng = np.random.default_rng(seed)
     parts: dict[str, list[Array]] = {k: [] for k in ("q", "qd", "qdd", "current", "voltage")}
     for log in logs:
@@ -240,9 +243,9 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         Zf = stacked(model, ref["q"], ref["qd"], ref["qdd"])
         Z = base.columns(np.hstack([Zf, motor_columns(ref["qd"], ref["qdd"])]) if motors else Zf)
         ZW = Z.T @ Wb
-        est = np.linalg.solve(ZW, Z.T @ y)
+        est = np.asarray(np.linalg.solve(ZW, Z.T @ y), dtype=np.float64)
     else:
-        est, *_ = np.linalg.lstsq(Wb, y, rcond=None)
+        est = np.asarray(np.linalg.lstsq(Wb, y, rcond=None)[0], dtype=np.float64)
     res = y - Wb @ est
     dof = max(Wb.shape[0] - Wb.shape[1], 1)
     sigma2 = float(res @ res) / dof

@@ -47,7 +47,8 @@ def _theta(J: Array) -> Array:
 
 def to_free(theta: Array, n_bodies: int, floor: float = 1e-6) -> Array:
     """Free parameters of a (nearly) physical theta: each pseudo-inertia lifted to at least
-    ``floor`` [kg m^2] in its smallest eigenvalue, then factored."""
+    ``floor`` [kg m^2] in its smallest eigenvalue, then factored.
+    """
     out = []
     for b in range(n_bodies):
         J = _pseudo(theta[10 * b:10 * b + 10])
@@ -91,7 +92,8 @@ def is_physical_body(theta10: Array, tol: float = 1e-12) -> bool:
 
 def consistent_fit(model, base: BaseParameters, estimate: Array, cov: Array) -> tuple[Array, bool]:
     """(theta_b of the physical robot nearest the estimate in the metric of its covariance,
-    whether the estimate is physical: that robot within 3 standard errors of every estimate)."""
+    whether the estimate is physical: that robot within 3 standard errors of every estimate).
+    """
     from scipy.optimize import least_squares
 
     nb = model.njoints - 1

@@ -44,7 +44,8 @@ def _check(**values: float) -> None:
 
 def straight(right: Footstep, left: Footstep, n: int, length: float, first: str = "left") -> list[Footstep]:
     """n steps straight ahead from the standing feet, each foot ``length`` [m] past the other,
-    and a last step that brings the feet side by side again (n + 1 footsteps)."""
+    and a last step that brings the feet side by side again (n + 1 footsteps).
+    """
     _check(length=length)
     if n < 1:
         raise InvalidParameter(f"n = {n}, expected at least one step")
@@ -80,7 +81,8 @@ def to_target(right: Footstep, left: Footstep, x: float, y: float, yaw: float, m
     """Footsteps to a target pose of the feet's midpoint (x, y [m], yaw [rad]): the path
     straight from the midpoint to the target, the heading turned evenly, no step longer
     than ``max_length`` [m] nor turning more than ``max_yaw`` [rad]; the feet ``spacing``
-    [m] apart (their current spacing by default), side by side at the end."""
+    [m] apart (their current spacing by default), side by side at the end.
+    """
     _check(x=x, y=y, yaw=yaw, max_length=max_length, max_yaw=max_yaw)
     if max_length <= 0 or max_yaw <= 0:
         raise InvalidParameter(f"max_length = {max_length}, max_yaw = {max_yaw}: expected > 0")
@@ -104,7 +106,8 @@ class Support:
     polygon on the floor (K, 2) [m] and the ZMP reference: the polygon's centroid in single
     support; in double support from one sole's centre to the other's along the quintic
     blend of (3.37), over the phase's second half when ``late`` (the first support: a
-    preview controller then has half of it to prepare)."""
+    preview controller then has half of it to prepare).
+    """
 
     start: float
     end: float
@@ -120,9 +123,13 @@ def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: flo
     """The supports of a walk along ``steps`` from the standing feet (see the module docstring).
 
     Args:
-        right, left: The standing footsteps. steps: The footsteps, in order.
-        ss, ds: Single- and double-support durations [s] (> 0).
-        sole, sole_left: The soles' polygons in their own frames (K, 2) [m].
+        right: The standing right footstep.
+        left: The standing left footstep.
+        steps: The footsteps, in order.
+        ss: Single-support duration [s] (> 0).
+        ds: Double-support duration [s] (> 0).
+        sole: The soles' polygon in its own frame (K, 2) [m] (the right one's when ``sole_left`` is given).
+        sole_left: The left sole's, if it differs.
         first_ds: The first double support's duration [s] (``ds`` by default): the
             standstill a preview controller needs to prepare (about its preview time).
     """

@@ -36,7 +36,8 @@ W_ZMP, W_JERK = 1.0, 1e-6  # the objective's weights [1/m^2, s^6/m^2]
 @dataclass(frozen=True)
 class LipmPlan:
     """CoM (n, 2) [m], its velocity (n, 2) [m/s] and acceleration (n, 2) [m/s^2], the ZMP
-    (n, 2) [m] and the DCM (n, 2) [m] at ``time`` (n,) [s]; the CoM height [m]."""
+    (n, 2) [m] and the DCM (n, 2) [m] at ``time`` (n,) [s]; the CoM height [m].
+    """
 
     time: Array
     com: Array
@@ -67,6 +68,7 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
         supports: The walk's supports (:func:`biped_pin.planners.footsteps.timeline`).
         height: The CoM height above the floor [m].
         dt: The QP's step [s].
+        g: Gravity [m/s^2].
         margin: How far inside each support edge the ZMP stays [m].
         start: The CoM's starting position (2,) [m], at rest; the first support's
             reference point when omitted.
@@ -80,7 +82,7 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
         raise InvalidDesign(f"height {height} m, dt {dt} s, g {g}, margin {margin} m: expected > 0 (margin >= 0)")
     T = supports[-1].end
     N = int(round(T / dt))
-    t = np.arange(N + 1) * dt
+    t: Array = np.arange(N + 1, dtype=float) * dt
     A, B, C = cart_table(dt, height, g)
     # p_k = C x_k for k = 1..N as Sx x0 + Su u (per axis; the same matrices for x and y):
     # Su is lower-triangular Toeplitz in the impulse response C A^m B.
@@ -173,11 +175,12 @@ def resample(plan: LipmPlan, time: Array) -> LipmPlan:
 def preview_plan(supports: Sequence[Support], height: float, dt: float = 5e-3, g: float = 9.81,
                  preview: float = 1.6, start: Array | None = None) -> LipmPlan:
     """Kajita's preview control on both axes along the supports' ZMP reference, as a
-    :class:`LipmPlan` (its ZMP tracks the reference; nothing bounds it to the supports)."""
+    :class:`LipmPlan` (its ZMP tracks the reference; nothing bounds it to the supports).
+    """
     from biped_pin.planners.preview import preview_gains, preview_track
 
     T = supports[-1].end
-    t = np.arange(int(round(T / dt)) + 1) * dt
+    t: Array = np.arange(int(round(T / dt)) + 1, dtype=float) * dt
     ref = zmp_reference(supports, t)
     gains = preview_gains(dt, height, g, preview=preview)
     x0 = np.zeros((2, 3))

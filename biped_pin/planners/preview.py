@@ -88,7 +88,8 @@ class PreviewPlan:
 
 def preview_track(gains: PreviewGains, reference: Array, x0: Array | None = None, g: float = 9.81) -> PreviewPlan:
     """Track the ZMP reference (n,) [m], sampled at the gains' dt; the reference is held at
-    its last value beyond its end (the preview looks past it)."""
+    its last value beyond its end (the preview looks past it).
+    """
     ref = np.asarray(reference, dtype=float)
     A, B, C = cart_table(gains.dt, gains.height, g)
     N = gains.gd.size
@@ -104,7 +105,7 @@ def preview_track(gains: PreviewGains, reference: Array, x0: Array | None = None
         err += zmp[k] - ref[k]
         u = -gains.gi * err - float((gains.gx @ x)[0]) - future[k]
         x = A @ x + B[:, 0] * u
-    return PreviewPlan(np.arange(ref.size) * gains.dt, states, zmp)
+    return PreviewPlan(np.arange(ref.size, dtype=float) * gains.dt, states, zmp)
 
 
 __all__ = ["KAJITA", "PreviewGains", "PreviewPlan", "cart_table", "preview_gains", "preview_track"]

@@ -223,7 +223,8 @@ class ContactPlant:
         ground = sole_f[:k].sum(axis=1)
         return PlantRun(time=time[:k], step_index=which[:k], q=o["q"], qd=o["qd"], qdd=o["qdd"], q_ref=o["q_ref"], tau=tau,
                         voltage=o["voltage"], current=bank.current(o["voltage"], o["qd"]), ground_force=ground,
-                        sole_force=sole_f[:k], sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0, base_placement=base[:k],
+                        sole_force=sole_f[:k], sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
+                        base_placement=base[:k],
                         mirrored=mirrored[:k])
 
 

@@ -55,7 +55,8 @@ class StateMap:
 
     def acceleration_to_pin(self, qacc: Array, qvel: Array, R: Array) -> Array:
         """Pinocchio's acceleration (the rate of its velocity, base frame) from MuJoCo's:
-        d/dt (R^T v_world) = R^T a_world - omega x v_local."""
+        d/dt (R^T v_world) = R^T a_world - omega x v_local.
+        """
         a = np.empty(self.nv)
         w, v_local = qvel[3:6], R.T @ qvel[:3]
         a[:3], a[3:6] = R.T @ qacc[:3] - np.cross(w, v_local), qacc[3:6]

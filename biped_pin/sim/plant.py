@@ -244,7 +244,8 @@ class IdealPlant:
         if progress is not None:
             progress(len(phases), len(phases))
         return PlantRun(time=time, step_index=which, q=Q, qd=V, qdd=A, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
-                        current=nan.copy(), ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp, lifted=force[:, 2] <= 0.0,
+                        current=nan.copy(), ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp,
+                        lifted=force[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))
 
 

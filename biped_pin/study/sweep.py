@@ -172,7 +172,6 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
     from biped_pin.control.gains import OMEGA, OMEGA_I, thesis_controllers
     from biped_pin.errors import UnreachableStep, UnreachableTarget
     from biped_pin.gait.engine import walk
-    from biped_pin.gait.params import WalkGait
     from biped_pin.gait.verdict import Criteria
     from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 

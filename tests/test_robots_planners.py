@@ -1,0 +1,73 @@
+"""Floating-base walks with the ZMP planners: margins in both axes, walks on MuJoCo's floor,
+and the LIPM layer against PlaCo's."""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("example_robot_data")
+
+from biped_pin import InvalidParameter, load_robot, walk  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+@pytest.mark.parametrize("planner", ["preview", "mpc"])
+def test_four_steps_with_a_positive_margin_in_both_axes(name, planner):
+    """The constrained plant (the feet held, the floating robots' welded plant): 4 steps,
+    the ZMP inside the real support polygon sagittally and laterally all along, where the
+    thesis planner takes G1 4.4 mm past its heel."""
+    log = walk(load_robot(name), 4, planner=planner)
+    assert log.verdict == "walks", log.verdict_line()
+    assert log.min_margin("sagittal")[0] > 0.005
+    assert log.min_margin("lateral")[0] > 0.005
+
+
+@pytest.mark.parametrize("name, planner", [("g1", "mpc"), ("talos_legs", "preview")])
+def test_they_walk_on_mujocos_floor(name, planner):
+    """Nothing holds the feet: 4 steps, verdict walks (G1's thesis-planned walk tips there)."""
+    pytest.importorskip("mujoco")
+    log = walk(load_robot(name), 4, planner=planner, plant="contact-3d")
+    assert log.verdict == "walks", log.verdict_line()
+    assert log.min_margin("zmp")[0] > 0.005
+
+
+def test_the_thesis_robot_keeps_its_own_planner(robot):
+    with pytest.raises(InvalidParameter, match="thesis"):
+        walk(robot, 1, planner="mpc")
+    with pytest.raises(InvalidParameter, match="planner"):
+        walk(load_robot("talos_legs"), 1, planner="kajita")
+
+
+def _placo_compare():
+    spec = importlib.util.spec_from_file_location("placo_compare", ROOT / "benchmarks" / "placo_compare.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules["placo_compare"] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.skipif(not (ROOT / ".venv-placo" / "bin" / "python").exists(),
+                    reason="PlaCo's environment is not set up (scripts/test creates .venv-placo)")
+def test_our_lipm_qp_agrees_with_placos_on_the_same_supports():
+    """The same supports, timing, CoM height and ZMP margin (10 mm) in both: PlaCo's LIPM
+    chained over the supports with its walk pattern generator's constraints, and our QP.
+    Both keep the ZMP 10 mm inside every support; their CoMs agree to 2 mm and their ZMPs
+    to 10 mm: the same constraints, objectives that differ in their regularisation (ours a
+    1e-6 jerk weight, PlaCo its own), which shows where the soft ZMP reference cannot be met
+    (the final stop)."""
+    from biped_pin.planners.lipm_mpc import ZMP_MARGIN, plan_lipm, resample
+
+    pc = _placo_compare()
+    _, sup, h = pc.talos_supports()
+    t = np.arange(0, sup[-1].end, 0.01)
+    ours = resample(plan_lipm(sup, h, dt=0.05), t)
+    theirs = pc.run_placo(sup, h, 0.05, ZMP_MARGIN, t)
+    assert np.abs(ours.com - theirs["com"]).max() < 2e-3
+    assert np.abs(ours.zmp - theirs["zmp"]).max() < 1e-2
+    assert pc.margins(theirs["zmp"], t, sup).min() > ZMP_MARGIN - 2e-3
+    assert pc.margins(ours.zmp, t, sup).min() > ZMP_MARGIN - 1e-9
