@@ -71,3 +71,56 @@ def test_our_lipm_qp_agrees_with_placos_on_the_same_supports():
     assert np.abs(ours.zmp - theirs["zmp"]).max() < 1e-2
     assert pc.margins(theirs["zmp"], t, sup).min() > ZMP_MARGIN - 2e-3
     assert pc.margins(ours.zmp, t, sup).min() > ZMP_MARGIN - 1e-9
+
+
+def _standing_feet(b):
+    import pinocchio as pin
+
+    from biped_pin.planners.footsteps import Footstep
+
+    d = b.model.createData()
+    pin.framesForwardKinematics(b.model, d, b.q0)
+    P = {leg: d.oMf[b.model.getFrameId(b.sole_frame(leg))].translation for leg in ("right", "left")}
+    return Footstep("right", *P["right"][:2]), Footstep("left", *P["left"][:2])
+
+
+def _sole_pose(log, j):
+    T = log.sole_placement[-1, j]
+    return T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])
+
+
+def test_side_steps_and_a_walk_to_a_target_pose():
+    """Talos legs steps 8 cm to the left twice; G1 walks to (0.15 m, 0.05 m, 0.3 rad) with its
+    hips' yaw. Both walk (feet held), with their ZMP inside, and end on their footsteps."""
+    from biped_pin import WalkGait
+    from biped_pin.planners.footsteps import side_steps, to_target
+
+    talos = load_robot("talos_legs")
+    fs = side_steps(*_standing_feet(talos), 2, 0.08)
+    log = walk(talos, len(fs) - 1, planner="mpc", footsteps=fs)
+    assert log.verdict == "walks", log.verdict_line()
+    assert log.min_margin("zmp")[0] > 0.005
+    for j, leg in enumerate(("right", "left")):
+        last = [f for f in fs if f.side == leg][-1]
+        np.testing.assert_allclose(_sole_pose(log, j), (last.x, last.y, last.yaw), atol=1e-4)
+    g1 = load_robot("g1")
+    fs = to_target(*_standing_feet(g1), 0.15, 0.05, 0.3, max_length=0.1, max_yaw=0.2)
+    quick = WalkGait(duration=1.0, stride=0.2, ds_duration=0.6, cog_bound=0.5)
+    log = walk(g1, len(fs) - 1, quick, planner="mpc", footsteps=fs)
+    assert log.verdict == "walks", log.verdict_line()
+    r, left = _sole_pose(log, 0), _sole_pose(log, 1)
+    np.testing.assert_allclose([(r[0] + left[0]) / 2, (r[1] + left[1]) / 2, r[2], left[2]], [0.15, 0.05, 0.3, 0.3],
+                               atol=1e-4)
+
+
+def test_footsteps_are_checked():
+    from biped_pin.planners.footsteps import side_steps
+
+    talos = load_robot("talos_legs")
+    fs = side_steps(*_standing_feet(talos), 1, 0.05)
+    with pytest.raises(InvalidParameter, match="need planner"):
+        walk(talos, len(fs) - 1, footsteps=fs)
+    with pytest.raises(InvalidParameter, match="footsteps for"):
+        walk(talos, len(fs), planner="mpc", footsteps=fs)
+    with pytest.raises(InvalidParameter, match="alternate"):
+        walk(talos, 1, planner="mpc", footsteps=[fs[0], fs[0]])

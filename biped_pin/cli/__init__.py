@@ -49,6 +49,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
                         "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
+    feet = p.add_mutually_exclusive_group()
+    feet.add_argument("--side-steps", type=float, metavar="M",
+                      help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")
+    feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default="thesis",
                    help="CoM planner: the thesis's pendulum (default), ZMP preview control or the ZMP-constrained "
                         "LIPM QP (floating-base robots)")

@@ -47,6 +47,9 @@ def walk_verb(args: argparse.Namespace) -> int:
         print(f"target {args.distance} m ahead: {n} steps of {gait.advance} m, stopping {rest:.3f} m short")
     else:
         n = args.steps
+    footsteps = _footsteps(args, robot)
+    if footsteps is not None:
+        n = len(footsteps) - 1
     controller = args.controller or "ct"
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
@@ -58,7 +61,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
-                   planner=getattr(args, "planner", "thesis"))
+                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps)
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
@@ -95,6 +98,32 @@ def view_verb(args: argparse.Namespace) -> int:
             pass
     print("server closed")
     return 0
+
+
+def _footsteps(args, robot):
+    """The footsteps of --side-steps or --to, from the robot's standing feet (None: a straight walk)."""
+    side, to = getattr(args, "side_steps", None), getattr(args, "to", None)
+    if side is None and to is None:
+        return None
+    if robot.base == "welded":
+        usage("arguments --side-steps/--to: the thesis robot walks straight ahead, sagittally")
+    if getattr(args, "planner", "thesis") == "thesis":
+        usage("arguments --side-steps/--to need --planner preview or mpc")
+    import pinocchio as pin
+
+    from biped_pin.planners.footsteps import Footstep, side_steps, to_target
+
+    d = robot.model.createData()
+    pin.framesForwardKinematics(robot.model, d, robot.q0)
+    feet = {leg: d.oMf[robot.model.getFrameId(robot.sole_frame(leg))].translation for leg in ("right", "left")}
+    right, left = Footstep("right", *feet["right"][:2]), Footstep("left", *feet["left"][:2])
+    if side is not None:
+        return side_steps(right, left, args.steps, side)
+    try:
+        x, y, yaw = (float(v) for v in to.split(","))
+    except ValueError:
+        usage(f"argument --to: {to!r}, expected X,Y,YAW (m, m, rad), e.g. 0.4,0.2,0.5")
+    return to_target(right, left, x, y, yaw, max_length=0.1, max_yaw=0.2)
 
 
 __all__ = ["view_verb", "walk_verb"]

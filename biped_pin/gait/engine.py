@@ -64,6 +64,7 @@ def walk(
     max_steps: int = MAX_STEPS,
     criteria: Criteria | None = None,
     planner: str = "thesis",
+    footsteps: Sequence | None = None,
 ) -> WalkLog:
     """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
 
@@ -92,6 +93,9 @@ def walk(
         planner: The CoM planner: ``"thesis"`` (the spring-foot pendulum of section 3.4),
             or, for a floating base, ``"preview"`` (Kajita's ZMP preview control) or
             ``"mpc"`` (the LIPM QP with the ZMP held in the supports); docs/planners.md.
+        footsteps: For a floating base with a LIPM planner, the footsteps
+            (:mod:`biped_pin.planners.footsteps`: side steps, a walk to a target pose),
+            one per single support: ``n_steps + 1`` of them.
 
     Returns:
         The log, with its physical verdict (``log.verdict``: ``"walks"`` or the
@@ -132,7 +136,7 @@ def walk(
     if plan_dt is None and robot.base == "welded":
         plan_dt = dt  # the thesis robot's references are sampled at the control period
     phases, transitions = plan(robot, n_steps, g, dt=plan_dt, pendulum=pendulum,
-                               poles=poles, observer_poles=observer_poles, planner=planner)
+                               poles=poles, observer_poles=observer_poles, planner=planner, footsteps=footsteps)
     run = p.run(robot, phases, law, motors, dt, progress)
     return build_log(robot, phases, run, name, p.name, transitions, crit, getattr(p, "contact", False))
 
@@ -140,6 +144,7 @@ def walk(
 def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float | None = None,
          pendulum: SpringFootPendulum | None = None, poles: Sequence[float] = THESIS_POLES,
          observer_poles: Sequence[float] = THESIS_OBSERVER_POLES, planner: str = "thesis",
+         footsteps: Sequence | None = None,
          ) -> tuple[list[PlannedPhase], list[tuple[float, int, int]]]:
     """The planned walk: its phases with their joint references (the robot's IK
     provider solved them), and the state machine's transitions (time [s], from, to).
@@ -149,6 +154,8 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
     """
     g = default_gait(robot) if gait is None else gait
     machine = StepStateMachine(n_steps)
+    if robot.base == "welded" and footsteps is not None:
+        raise InvalidParameter("footsteps: the thesis robot walks straight ahead, sagittally (docs/planners.md)")
     if robot.base == "welded" and planner != "thesis":
         raise InvalidParameter(f"planner = {planner!r}: the thesis robot walks with its own planner, 'thesis' (its "
                                "one torso roll joint cannot carry its CoM over the stance sole, so no ZMP plan "
@@ -161,7 +168,8 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
         from biped_pin.robot.compare import derived_pendulum
 
         pend = derived_pendulum(robot) if pendulum is None else pendulum  # type: ignore[arg-type]
-        phases = plan_floating(robot, machine, g, 0.01 if dt is None else dt, pend, poles, observer_poles, planner)
+        phases = plan_floating(robot, machine, g, 0.01 if dt is None else dt, pend, poles, observer_poles, planner,
+                               footsteps)
     return phases, machine.transitions
 
 

@@ -44,17 +44,38 @@ PLANNERS = ("thesis", "preview", "mpc")
 supports, Kajita's ZMP preview control, and the ZMP-constrained LIPM QP (both axes)."""
 
 
+def _rz(yaw: float) -> Array:
+    c, s_ = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _yaw(R: Array) -> float:
+    return float(np.arctan2(R[1, 0], R[0, 0]))
+
+
 def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendulum: SpringFootPendulum,
-                  poles: Sequence[float], observer_poles: Sequence[float], planner: str = "thesis"
-                  ) -> list[PlannedPhase]:
+                  poles: Sequence[float], observer_poles: Sequence[float], planner: str = "thesis",
+                  footsteps: Sequence | None = None) -> list[PlannedPhase]:
     """The phases of a floating-base walk (see the module docstring), sampled at ``dt`` [s].
 
     The state machine is advanced through the walk; its transitions are the walk's.
     ``planner`` (:data:`PLANNERS`) plans the CoM; the footsteps and the swing soles are
-    the same for all three.
+    the same for all three. ``footsteps`` (:class:`~biped_pin.planners.footsteps.Footstep`,
+    one per single support, alternating feet) replace the straight walk of ``gait``: side
+    steps, turns, a walk to a target pose; they need a LIPM planner.
     """
     if planner not in PLANNERS:
         raise InvalidParameter(f"planner = {planner!r}, expected one of {list(PLANNERS)}")
+    n_single = sum(1 for st_ in machine.sequence() if st_ in STEP_STATES)
+    if footsteps is not None:
+        if planner == "thesis":
+            raise InvalidParameter("footsteps need planner 'preview' or 'mpc': the thesis planner walks straight ahead")
+        if len(footsteps) != n_single:
+            raise InvalidParameter(f"{len(footsteps)} footsteps for {n_single} single supports, expected one each "
+                                   f"(n_steps = {len(footsteps) - 1})")
+        sides = [f.side for f in footsteps]
+        if any(x == y for x, y in zip(sides, sides[1:])) or not set(sides) <= {"right", "left"}:
+            raise InvalidParameter(f"footsteps {sides}: expected the feet to alternate")
     if gait.ds_duration <= 0:
         raise InvalidParameter(f"{b.name}: a floating-base robot needs double supports, gait.ds_duration = "
                                f"{gait.ds_duration} s, expected > 0")
@@ -87,12 +108,13 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
     # The sequence of Fig. 4.13: single supports in the step states, the changes
     # of base (2, 5, 8) as double supports that carry the CoM across, and state 0
     # at both ends as the double supports that shift the weight on and off.
-    stance = "right"
+    stance = "right" if footsteps is None else ("left" if footsteps[0].side == "right" else "right")
+    i_ss = 0
     for n_state, state in enumerate(machine.sequence()):
         if n_state > 0:
             machine.advance(t0)
         if state == 0 and n_state == 0:
-            ds(np.array([sole["right"].translation[0] - a, sole["right"].translation[1], h]), state)
+            ds(np.array([sole[stance].translation[0] - a, sole[stance].translation[1], h]), state)
         elif state == 0:
             mid = 0.5 * (sole["right"].translation + sole["left"].translation)
             ds(np.array([mid[0], mid[1], h]), state)
@@ -107,13 +129,24 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
             plan = plan_cog_x(pendulum, k, ell, x0=pendulum.equilibrium(-a), xf=[a, 0, 0, 0], duration=gait.duration,
                               dt=dt, u_max=gait.cog_bound)
             start = sole[swing].copy()
-            end = pin.SE3(start.rotation, np.array([st[0] + s, start.translation[1], start.translation[2]]))
+            if footsteps is None:
+                end = pin.SE3(start.rotation, np.array([st[0] + s, start.translation[1], start.translation[2]]))
+            else:
+                fs = footsteps[i_ss]
+                if fs.side != swing:
+                    raise InvalidParameter(f"footstep {i_ss} is for the {fs.side} foot, expected the {swing} foot")
+                end = pin.SE3(_rz(fs.yaw - _yaw(start.rotation)) @ start.rotation,
+                              np.array([fs.x, fs.y, start.translation[2]]))
+            i_ss += 1
             tt = plan.time[:-1]
             fx = line(tt, gait.duration, start.translation[0], end.translation[0])[0]
+            fy = line(tt, gait.duration, start.translation[1], end.translation[1])[0]
+            fyaw = line(tt, gait.duration, 0.0, _yaw(end.rotation) - _yaw(start.rotation))[0]
             fz = swing_height(tt, gait.duration, start.translation[2], end.translation[2], gait.apex_height)[0]
             starts.append((state, f"ss-{stance}", kind, t0))
             for j, tk in enumerate(tt):
-                target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]]))
+                target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]])) if footsteps is None \
+                    else pin.SE3(_rz(fyaw[j]) @ start.rotation, np.array([fx[j], fy[j], fz[j]]))
                 samples.append((t0 + tk, f"ss-{stance}", np.array([st[0] + plan.x_cg[j], st[1], h]),
                                 {stance: sole[stance].copy(), swing: target}, state, len(starts) - 1))
             t0 += gait.duration
@@ -130,8 +163,11 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
         tasks = [Task("frame", T, b.sole_frame(f), name=f"{f} sole", weight=1e3 if ph in ("ds", f"ss-{f}") else 1.0)
                  for f, T in targets.items()]
         tasks.append(Task("com", c, name="centre of mass"))
-        tasks.append(Task("frame", pin.SE3.Identity(), base_frame, mask=(False, False, False, True, True, True),
-                          name="base orientation", weight=10.0))
+        # The base faces between the feet (straight ahead on a straight walk).
+        heading = 0.0 if footsteps is None else float(np.mean([_yaw(T.rotation) for T in targets.values()]))
+        facing = pin.SE3.Identity() if footsteps is None else pin.SE3(_rz(heading), np.zeros(3))
+        tasks.append(Task("frame", facing, base_frame,
+                          mask=(False, False, False, True, True, True), name="base orientation", weight=10.0))
         q, _ = solve(b.robot, tasks, q, tol=1e-7)
         Q[n_] = q
     V, A = motion_rates(m, Q, dt)  # of the solved motion, across the phases
