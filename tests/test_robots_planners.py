@@ -36,9 +36,20 @@ def test_they_walk_on_mujocos_floor(name, planner):
     assert log.min_margin("zmp")[0] > 0.005
 
 
-def test_the_thesis_robot_keeps_its_own_planner(robot):
-    with pytest.raises(InvalidParameter, match="thesis"):
-        walk(robot, 1, planner="mpc")
+def test_the_thesis_robot_with_the_qp_planner_sagittally(robot):
+    """The thesis robot's 4-step walk with the ZMP-constrained QP planning the torso point:
+    it walks (judged sagittally, as the thesis does) with twice the thesis planner's
+    heel-toe margin; laterally nothing changes (its one roll joint), and preview control,
+    which cannot end a step at rest, is refused."""
+    from biped_pin.gait.verdict import Criteria
+
+    sag = Criteria(plane="sagittal")
+    thesis, mpc = walk(robot, 4, criteria=sag), walk(robot, 4, planner="mpc", criteria=sag)
+    assert thesis.verdict == mpc.verdict == "walks"
+    assert mpc.min_margin("sagittal")[0] > 1.5 * thesis.min_margin("sagittal")[0] > 0.03
+    assert walk(robot, 1, planner="mpc").verdict == "tips"  # in 3-D: over the inner edge, as with the thesis's
+    with pytest.raises(InvalidParameter, match="preview"):
+        walk(robot, 1, planner="preview")
     with pytest.raises(InvalidParameter, match="planner"):
         walk(load_robot("talos_legs"), 1, planner="kajita")
 

@@ -54,8 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
                       help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")
     feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default="thesis",
-                   help="CoM planner: the thesis's pendulum (default), ZMP preview control or the ZMP-constrained "
-                        "LIPM QP (floating-base robots)")
+                   help="CoM planner: the thesis's pendulum (default), ZMP preview control (floating bases) or the "
+                        "ZMP-constrained LIPM QP (floating bases in both axes, the thesis robot sagittally)")
     p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
                    help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "
                         "planar criterion)")

@@ -156,14 +156,18 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
     machine = StepStateMachine(n_steps)
     if robot.base == "welded" and footsteps is not None:
         raise InvalidParameter("footsteps: the thesis robot walks straight ahead, sagittally (docs/planners.md)")
-    if robot.base == "welded" and planner != "thesis":
-        raise InvalidParameter(f"planner = {planner!r}: the thesis robot walks with its own planner, 'thesis' (its "
-                               "one torso roll joint cannot carry its CoM over the stance sole, so no ZMP plan "
-                               "exists laterally; docs/planners.md)")
     if robot.base == "welded":
+        from biped_pin.gait.floating import PLANNERS
+
+        if planner not in PLANNERS:
+            raise InvalidParameter(f"planner = {planner!r}, expected one of {list(PLANNERS)}")
+        if planner == "preview":
+            raise InvalidParameter("planner = 'preview': the thesis robot's steps must end at rest where the next "
+                                   "begins (its change of base is instantaneous), which preview control does not "
+                                   "guarantee; expected 'thesis' or 'mpc' (docs/planners.md)")
         pend = SpringFootPendulum() if pendulum is None else pendulum
         phases = plan_welded(robot, machine, g, 1e-3 if dt is None else dt,  # type: ignore[arg-type]
-                             pend, poles, observer_poles)
+                             pend, poles, observer_poles, planner)
     else:
         from biped_pin.robot.compare import derived_pendulum
 

@@ -50,11 +50,45 @@ def phase_gait(robot: BipedRobot, g: WalkGait, kind: str, z_cg: float) -> tuple[
     return gait, float(start[0])
 
 
+class _SagittalPlan:
+    """A LIPM plan of the torso point along x in one single support, read as a CogPlan."""
+
+    def __init__(self, time: np.ndarray, x: np.ndarray, xd: np.ndarray, xdd: np.ndarray):
+        self.time, self.x_cg, self.xd_cg, self.xdd_cg = time, x, xd, xdd
+        self.state = np.column_stack([x, xd, np.zeros_like(x), np.zeros_like(x)])
+
+
+def _lipm_step(robot: BipedRobot, x0: float, x_target: float, duration: float, dt: float,
+               height: float) -> _SagittalPlan:
+    """The torso point from x0 to x_target [m] at rest, its ZMP held in the stance sole
+    (heel to toe, 10 mm in) with the reference blended across it: the LIPM planners'
+    sagittal plan of one thesis step (the torso point as the LIPM's mass, as the thesis's
+    own pendulum takes it).
+    """
+    from biped_pin.planners.footsteps import Support
+    from biped_pin.planners.lipm_mpc import plan_lipm, resample
+
+    P = robot.support_polygon("right")
+    sole = np.array([[P[:, 0].max(), 1.0], [P[:, 0].min(), 1.0], [P[:, 0].min(), -1.0], [P[:, 0].max(), -1.0]])
+    sup = [Support(0.0, duration, "ds", sole, np.array([x0, 0.0]), np.array([x_target, 0.0]))]
+    g = float(np.linalg.norm(robot.model.gravity.linear))
+    plan = plan_lipm(sup, height, g=g, start=np.array([x0, 0.0]))
+    t = np.arange(int(round(duration / dt)) + 1, dtype=float) * dt
+    r = resample(plan, t)
+    return _SagittalPlan(t, r.com[:, 0], r.vel[:, 0], r.acc[:, 0])
+
+
 def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt: float,
-                pendulum: SpringFootPendulum, poles: Sequence[float], observer_poles: Sequence[float]) -> list[PlannedPhase]:
+                pendulum: SpringFootPendulum, poles: Sequence[float], observer_poles: Sequence[float],
+                planner: str = "thesis") -> list[PlannedPhase]:
     """The single supports of the thesis walk, their references in each stance frame.
 
     The state machine is advanced through the walk; its transitions are the walk's.
+    ``planner``: the spring-foot pendulum of section 3.4 (``"thesis"``), or the
+    ZMP-constrained LIPM QP sagittally (``"mpc"``: each step from rest to rest, the ZMP
+    held heel to toe; the lateral motion the thesis's quintic either way). Preview
+    control is not offered here: it has no terminal condition, and the thesis's
+    instantaneous change of base needs each step to end where the next one starts.
 
     Raises:
         InvalidParameter: A gait with double supports (the welded base has none).
@@ -78,8 +112,11 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
         else:
             x0 = np.array([x_state[0] - gait.advance, x_state[1], 0.0, 0.0])
             x0[2] = pendulum.equilibrium(x0[0])[2]
-        plan = plan_cog_x(pendulum, k_fb, l_obs, x0=x0, xf=[x_target, 0, 0, 0], duration=gait.duration, dt=dt,
-                          u_max=gait.cog_bound)
+        if planner == "thesis":
+            plan = plan_cog_x(pendulum, k_fb, l_obs, x0=x0, xf=[x_target, 0, 0, 0], duration=gait.duration, dt=dt,
+                              u_max=gait.cog_bound)
+        else:
+            plan = _lipm_step(robot, float(x0[0]), x_target, gait.duration, dt, z_cg)  # type: ignore[assignment]
         refs = step_references(gph, plan)
         jt = joint_trajectory(refs, params=robot.params)
         phases.append(PlannedPhase(state, f"ss-{leg}", kind, t_offset, jt, refs.cog[0][:, :3].copy()))
