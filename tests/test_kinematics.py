@@ -95,3 +95,42 @@ def test_torso_point_is_only_near_the_centre_of_mass(robot):
     """Section 2.4.1 takes the torso point for the CoG; at q0 they differ by centimetres."""
     gap = np.linalg.norm(com_position(robot, robot.q0) - cog_position(robot, robot.q0))
     assert 0.05 < gap < 0.4
+
+
+def test_batched_forward_kinematics_is_pinocchios(robot):
+    """Every joint's and frame's world placement and the CoM over 50 random configurations,
+    in one batch, against Pinocchio's forward kinematics sample by sample, to 1e-12 (the CoM
+    with the fixed stance foot's mass, which Pinocchio's centerOfMass leaves out)."""
+    import pinocchio as pin
+
+    from biped_pin.kinematics.batch import centre_of_mass, frame_placements, joint_placements
+
+    m = robot.model
+    d = m.createData()
+    Q = np.random.default_rng(9).uniform(-np.pi, np.pi, (50, 7))
+    R, p = joint_placements(m, Q)
+    frames = list(range(m.nframes))
+    FR, Fp = frame_placements(m, R, p, frames)
+    com = centre_of_mass(m, R, p)
+    for k, q in enumerate(Q):
+        pin.framesForwardKinematics(m, d, q)
+        for j in range(m.njoints):
+            np.testing.assert_allclose(R[k, j], d.oMi[j].rotation, atol=1e-12)
+            np.testing.assert_allclose(p[k, j], d.oMi[j].translation, atol=1e-12)
+        for i, fid in enumerate(frames):
+            np.testing.assert_allclose(FR[k, i], d.oMf[fid].rotation, atol=1e-12)
+            np.testing.assert_allclose(Fp[k, i], d.oMf[fid].translation, atol=1e-12)
+        base = m.inertias[0]
+        moving = pin.centerOfMass(m, d, q) * d.mass[0]
+        np.testing.assert_allclose(com[k], (moving + base.mass * base.lever) / (d.mass[0] + base.mass), atol=1e-12)
+
+
+def test_batched_forward_kinematics_refuses_a_free_flyer():
+    import pinocchio as pin
+
+    from biped_pin import InvalidParameter
+    from biped_pin.kinematics.batch import joint_placements
+
+    m = pin.buildSampleModelHumanoidRandom()
+    with pytest.raises(InvalidParameter, match="revolute joints about x, y or z"):
+        joint_placements(m, np.zeros((2, m.nq)))

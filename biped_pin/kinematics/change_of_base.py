@@ -127,21 +127,20 @@ def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array
     (the stance sole): points (N, 10, 3) in the order of :data:`_MODEL_FRAMES` (stance
     leg first), the swing sole's rotation (N, 3, 3), and the whole-body CoM (N, 3) [m].
     """
-    from biped_pin.kinematics.forward import com_position
+    from biped_pin.kinematics.batch import centre_of_mass, frame_placements, joint_placements
 
-    QQ = np.asarray(Q, dtype=float)
-    m, d = robot.model, robot.data
-    ids = [m.getFrameId(f) if f is not None else -1 for f in _MODEL_FRAMES]
-    pelvis, swing = m.getFrameId("pelvis"), m.getFrameId("swing_sole")
+    QQ = np.atleast_2d(np.asarray(Q, dtype=float))
+    m = robot.model
+    ids = [m.getFrameId(f) if f is not None else m.getFrameId("pelvis") for f in _MODEL_FRAMES]
     l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
     centre = np.array([0.0, l3, 0.0])
-    pts, rot, com = np.empty((len(QQ), 10, 3)), np.empty((len(QQ), 3, 3)), np.empty((len(QQ), 3))
-    for k, q in enumerate(QQ):
-        com[k] = com_position(robot, q)  # forward kinematics of the joints
-        pin.updateFramePlacements(m, d)
-        for j, fid in enumerate(ids):
-            pts[k, j] = d.oMf[fid].translation if fid >= 0 else d.oMf[pelvis].act(centre)
-        rot[k] = d.oMf[swing].rotation
+    R, p = joint_placements(m, QQ)  # all samples at once (batched products, kinematics/batch.py)
+    FR, Fp = frame_placements(m, R, p, ids + [m.getFrameId("swing_sole")])
+    pts = Fp[:, :10].copy()
+    k = _MODEL_FRAMES.index(None)
+    pts[:, k] = Fp[:, k] + FR[:, k] @ centre  # the pelvis centre, between the hips
+    rot = FR[:, 10]
+    com = centre_of_mass(m, R, p)
     return pts, rot, com
 
 
