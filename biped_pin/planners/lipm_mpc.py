@@ -35,17 +35,33 @@ W_ZMP, W_JERK = 1.0, 1e-6  # the objective's weights [1/m^2, s^6/m^2]
 
 @dataclass(frozen=True)
 class LipmPlan:
-    """CoM (n, 2) [m], its velocity (n, 2) [m/s] and acceleration (n, 2) [m/s^2], the ZMP
-    (n, 2) [m] and the DCM (n, 2) [m] at ``time`` (n,) [s]; the CoM height [m].
+    """CoM (n, 2) [m], its velocity (n, 2) [m/s], acceleration (n, 2) [m/s^2] and the jerk
+    (n, 2) [m/s^3] held from each sample to the next, at ``time`` (n,) [s]; the CoM height
+    [m] and gravity [m/s^2]. The ZMP and the DCM follow from them.
     """
 
     time: Array
     com: Array
     vel: Array
     acc: Array
-    zmp: Array
-    dcm: Array
+    jerk: Array
     height: float
+    g: float
+
+    @property
+    def omega(self) -> float:
+        """The LIPM's natural frequency sqrt(g / z_c) [1/s]."""
+        return float(np.sqrt(self.g / self.height))
+
+    @property
+    def zmp(self) -> Array:
+        """The cart-table ZMP c - (z_c / g) c'' (n, 2) [m]."""
+        return self.com - self.acc / self.omega**2
+
+    @property
+    def dcm(self) -> Array:
+        """The divergent component of motion (capture point) c + c' / omega (n, 2) [m]."""
+        return self.com + self.vel / self.omega
 
 
 def _halfplanes(polygon: Array) -> tuple[Array, Array]:
@@ -148,28 +164,20 @@ def _sample(t: Array, x0: Array, ux: Array, uy: Array, dt: float, height: float,
     for k in range(t.size - 1):
         X[0, k + 1] = A @ X[0, k] + B[:, 0] * ux[k]
         X[1, k + 1] = A @ X[1, k] + B[:, 0] * uy[k]
-    com, vel, acc = X[:, :, 0].T, X[:, :, 1].T, X[:, :, 2].T
-    omega = np.sqrt(g / height)
-    plan = LipmPlan(t, com, vel, acc, com - acc / omega**2, com + vel / omega, height)
-    object.__setattr__(plan, "_jerk", np.column_stack([ux, uy]))
-    object.__setattr__(plan, "_g", g)
-    return plan
+    jerk = np.column_stack([ux, uy])
+    jerk = np.vstack([jerk, jerk[-1:]])  # the last sample holds the last period's jerk
+    return LipmPlan(t, X[:, :, 0].T, X[:, :, 1].T, X[:, :, 2].T, jerk, height, g)
 
 
 def resample(plan: LipmPlan, time: Array) -> LipmPlan:
     """The plan at other times [s] (within its span): the held jerk integrated exactly."""
-    jerk = plan._jerk  # type: ignore[attr-defined]
-    dt = float(plan.time[1] - plan.time[0])
     tt = np.clip(np.asarray(time, dtype=float), plan.time[0], plan.time[-1])
-    k = np.minimum((tt / dt + 1e-9).astype(int), jerk.shape[0] - 1)
+    k = np.clip(np.searchsorted(plan.time, tt + 1e-12, side="right") - 1, 0, plan.time.size - 1)
     tau = (tt - plan.time[k])[:, None]
-    c0, v0, a0, j = plan.com[k], plan.vel[k], plan.acc[k], jerk[k]
+    c0, v0, a0, j = plan.com[k], plan.vel[k], plan.acc[k], plan.jerk[k]
     com = c0 + v0 * tau + a0 * tau**2 / 2 + j * tau**3 / 6
     vel = v0 + a0 * tau + j * tau**2 / 2
-    acc = a0 + j * tau
-    g = plan._g  # type: ignore[attr-defined]
-    omega = np.sqrt(g / plan.height)
-    return LipmPlan(tt, com, vel, acc, com - acc / omega**2, com + vel / omega, plan.height)
+    return LipmPlan(tt, com, vel, a0 + j * tau, j, plan.height, plan.g)
 
 
 def preview_plan(supports: Sequence[Support], height: float, dt: float = 5e-3, g: float = 9.81,
