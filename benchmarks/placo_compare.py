@@ -121,13 +121,13 @@ def run_placo(supports, height: float, dt: float, margin: float, samples, g: flo
 
 
 def margins(zmp, time, supports):
-    from biped_pin.planners.lipm_mpc import _halfplanes
+    """The ZMP's distance inside the support polygon at each time [m]."""
+    from biped_pin.robot.support import polygon_margin
 
     out = []
     for t, p in zip(time, zmp):
         s = next((s for s in supports if s.start <= t < s.end), supports[-1])
-        a, b = _halfplanes(s.polygon)
-        out.append((b - a @ p).min())
+        out.append(float(polygon_margin(p, s.polygon)))
     return np.array(out)
 
 

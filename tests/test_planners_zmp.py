@@ -5,7 +5,7 @@ import pytest
 
 from biped_pin.errors import InfeasiblePlan, InvalidParameter
 from biped_pin.planners.footsteps import Footstep, side_steps, straight, timeline, to_target
-from biped_pin.planners.lipm_mpc import _halfplanes, plan_lipm, preview_plan, resample
+from biped_pin.planners.lipm_mpc import plan_lipm, preview_plan, resample
 from biped_pin.planners.preview import KAJITA, cart_table, preview_gains, preview_track
 
 SOLE = np.array([[0.1, 0.065], [-0.1, 0.065], [-0.1, -0.065], [0.1, -0.065]])  # Talos's rectangle [m]
@@ -13,12 +13,14 @@ RIGHT, LEFT = Footstep("right", 0.0, -0.1), Footstep("left", 0.0, 0.1)
 
 
 def margins(plan, supports):
-    """The ZMP's distance inside its support polygon at each sample [m]."""
+    """The ZMP's distance inside its support polygon at each sample [m], by the robot
+    interface's polygon_margin (not the planner's own half-planes)."""
+    from biped_pin.robot.support import polygon_margin
+
     out = []
     for t, p in zip(plan.time, plan.zmp):
         s = next((s for s in supports if s.start <= t < s.end), supports[-1])
-        a, b = _halfplanes(s.polygon)
-        out.append((b - a @ p).min())
+        out.append(float(polygon_margin(p, s.polygon)))
     return np.array(out)
 
 
@@ -52,13 +54,16 @@ def test_the_preview_controller_tracks_a_staircase_zmp_reference():
 
 
 def test_the_qp_keeps_the_zmp_in_every_support_and_obeys_the_lipm_exactly():
-    """Talos's sole, 4 steps of 0.35 m at 0.6 s single and 0.1 s double supports: the ZMP
-    never comes closer than the 10 mm margin to an edge, sampled at 1 ms (between the QP's
-    50 ms nodes as well); the CoM obeys c'' = g / z_c (c - p) exactly, ends at rest."""
-    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.35), 0.6, 0.1, SOLE)
+    """Talos's sole, 4 steps of 0.2 m at 0.3 s single and 0.1 s double supports: at the
+    QP's points (50 ms nodes and their midpoints) the ZMP keeps the 10 mm margin exactly;
+    sampled at 1 ms, the cubic between them comes at most 0.1 mm closer (measured 0.08 mm;
+    without the midpoint constraints 0.35 mm). The CoM obeys c'' = g / z_c (c - p)
+    exactly and ends at rest."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.2), 0.3, 0.1, SOLE)
     plan = plan_lipm(sup, 0.85)
+    assert margins(plan, sup)[1:].min() >= 0.01 - 1e-9
     fine = resample(plan, np.arange(0, plan.time[-1], 1e-3))
-    assert margins(fine, sup).min() >= 0.01 - 1e-9
+    assert margins(fine, sup).min() >= 0.0099
     np.testing.assert_allclose(fine.acc, 9.81 / 0.85 * (fine.com - fine.zmp), atol=1e-9)
     # The rates are the position's derivatives (central differences, 10 us, off the knots).
     t = np.arange(0.013, plan.time[-1] - 0.1, 0.05)
