@@ -186,11 +186,12 @@ def _lipm_com(b, samples, starts, planner: str, h: float, dt: float):
     """The samples with their CoM from a LIPM planner over the walk's supports, at height h."""
     from biped_pin.planners.footsteps import Support
     from biped_pin.planners.lipm_mpc import plan_lipm, preview_plan, resample
+    from biped_pin.robot.support import convex_hull, place
 
     polys = {leg: b.support_polygon(leg) for leg in ("right", "left")}
 
     def placed(leg: str, T: pin.SE3) -> Array:
-        return polys[leg] @ T.rotation[:2, :2].T + T.translation[:2]
+        return place(polys[leg], T.homogeneous)
 
     first: dict[int, tuple] = {}
     for x in samples:
@@ -201,10 +202,8 @@ def _lipm_com(b, samples, starts, planner: str, h: float, dt: float):
         stop = starts[i + 1][3] if i + 1 < len(starts) else end_time
         feet = first[i][3]
         if phase == "ds":
-            from scipy.spatial import ConvexHull
-
-            P = np.vstack([placed(leg, feet[leg]) for leg in ("right", "left")])
-            supports.append(["ds", start, stop, P[ConvexHull(P).vertices]])
+            supports.append(["ds", start, stop, convex_hull([*placed("right", feet["right"]),
+                                                             *placed("left", feet["left"])])])
         else:
             stance = phase[3:]
             supports.append([phase, start, stop, placed(stance, feet[stance])])
