@@ -89,15 +89,9 @@ class Identification:
         """
         data = _samples([log], acceleration, None, 0, 1)
         W = stacked(_model(), data["q"], data["qd"], data["qdd"])
-        if self.base.rank != self.estimate.size:
-            raise InvalidInput("estimate and base parameters disagree")
-        if any(n.endswith(("armature", "viscous")) for n in self.base.names):
+        if self.electrical is not None:  # identified with the motors' unknowns
             W = np.hstack([W, motor_columns(data["qd"], data["qdd"])])
-            bank = MotorBank()
-            e = self.electrical if self.electrical is not None else {"Kb": bank.Ka, "Ra": bank.Ra}
-            measured = (bank.r * e["Kb"] / e["Ra"] * data["voltage"]).reshape(-1)
-        else:
-            measured = _link_torque(data, MotorBank() if motors is None else motors)
+        measured = _measured(data, MotorBank() if motors is None else motors, self.electrical)
         predicted = self.base.columns(W) @ self.estimate
         return predicted.reshape(-1, 7), measured.reshape(-1, 7)
 
@@ -155,9 +149,15 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
     return {k: np.concatenate(v) for k, v in parts.items()}
 
 
-def _link_torque(data: dict[str, Array], bank: MotorBank) -> Array:
-    """(4.6), (4.10): tau = r Ka (V - Kb r qd) / Ra - r^2 fm qd - r^2 Jm qdd, stacked (N 7,)."""
-    return bank.joint_torque(data["voltage"], data["qd"], data["qdd"]).reshape(-1)
+def _measured(data: dict[str, Array], bank: MotorBank, electrical: dict[str, Array] | None) -> Array:
+    """The torque side of the fit, stacked (N 7,) [N m]: with the motors known, the link
+    torque of (4.6) and (4.10), tau = r Ka (V - Kb r qd) / Ra - r^2 fm qd - r^2 Jm qdd;
+    with their unknowns, r Ka V / Ra from the identified Ra and Kb (Ka = Kb), the back-EMF
+    and friction being among the unknowns' viscous terms.
+    """
+    if electrical is None:
+        return bank.joint_torque(data["voltage"], data["qd"], data["qdd"]).reshape(-1)
+    return (bank.r * electrical["Kb"] / electrical["Ra"] * data["voltage"]).reshape(-1)
 
 
 def _names(base: BaseParameters, model) -> tuple[str, ...]:
@@ -230,11 +230,10 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
             A = np.column_stack([data["current"][:, j], bank.r[j] * data["qd"][:, j]])
             Ra[j], Kb[j] = np.linalg.lstsq(A, data["voltage"][:, j], rcond=None)[0]
         electrical = {"Ra": Ra, "Kb": Kb}
-        y = (bank.r * Kb / Ra * data["voltage"]).reshape(-1)  # r Ka V / Ra; the back-EMF is viscous
         true_full = np.concatenate([parameters(model), bank.armature, bank.reflected_damping])
     else:
-        y = _link_torque(data, bank)
         true_full = parameters(model)
+    y = _measured(data, bank, electrical)
     Wb = base.columns(W)
     if estimator == "iv":
         # Instruments: the base regressor of the reference motion, which the controller
