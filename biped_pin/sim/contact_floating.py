@@ -154,15 +154,16 @@ class FloatingContactPlant:
         feet = [{model.geom(g).id for g in range(model.ngeom) if model.geom(g).name.startswith(f"{leg}_sole")}
                 for leg in ("right", "left")]
         zero = np.zeros(pm.nv)
+        base = model.body("base").id
         for _ in range(int(round(self.settle / dt))):
-            self._control(model, data, smap, law, (plan.q[0], zero, zero), ("right", "left"))
+            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
+            self._control(model, data, smap, law, (plan.q[0], zero, zero), ("right", "left"), q, v)
         times = np.arange(plan_time[0], plan_time[-1] - dt / 2, dt)
         n = times.size
         Q, V, Qr = np.empty((n, pm.nq)), np.empty((n, pm.nv)), np.empty((n, pm.nq))
         A = np.empty((n, pm.nv))
         tau, step = np.empty((n, pm.nv - 6)), np.empty(n, dtype=np.int64)
         sole_f, sole_cop, zmp = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan), np.zeros((n, 3))
-        base = model.body("base").id
         k = 0
         for k, t in enumerate(times):
             i = plan.index(t)
@@ -192,12 +193,10 @@ class FloatingContactPlant:
                         base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool))
 
     @staticmethod
-    def _control(model, data, smap: StateMap, law, ref, sides, q=None, v=None) -> Array:
+    def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array) -> Array:
         """One control period: the law at the current state, then SUBSTEPS MuJoCo steps."""
         import mujoco
 
-        if q is None:
-            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[model.body("base").id].reshape(3, 3))
         tau = law.torque(q, v, *ref, sides)
         data.ctrl[smap.act] = tau
         for _ in range(SUBSTEPS):
