@@ -38,7 +38,7 @@ def test_no_module_imports_another_modules_private_names():
 
 def test_nothing_below_the_viewer_and_the_cli_imports_them():
     for p, name in MODULES.items():
-        if name.startswith(("biped_pin.viewer", "biped_pin.cli")) or name == "biped_pin.__main__":
+        if name.startswith(("biped_pin.viewer", "biped_pin.cli")) or name in ("biped_pin.__main__", "biped_pin.console"):
             continue
         used = [mod for mod, _ in _imports(p, False)]
         assert not [m for m in used if m.startswith(("biped_pin.viewer", "biped_pin.cli"))], name

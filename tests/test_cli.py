@@ -1,5 +1,6 @@
 """The biped-pin command line: verbs, outputs, errors, interruption."""
 
+import os
 import signal
 import subprocess
 import time
@@ -230,15 +231,31 @@ def test_view_of_a_broken_log_is_one_line(tmp_path, content):
     assert "not a" in out.stderr and "Traceback" not in out.stderr
 
 
+def _wait_until_loading_numpy(pid: int) -> None:
+    """Poll until the process has numpy's core library mapped: the command line is then loading
+    (biped_pin.console has deferred SIGINT), past the interpreter's own start-up."""
+    maps = f"/proc/{pid}/maps"
+    for _ in range(6000):
+        try:
+            with open(maps, encoding="utf-8") as f:
+                if "_multiarray_umath" in f.read():
+                    return
+        except FileNotFoundError:
+            break
+        time.sleep(0.001)
+    pytest.fail("the command line never started loading numpy")
+
+
 def test_ctrl_c_while_starting_is_no_traceback(tmp_path):
+    if not os.path.exists("/proc/self/maps"):
+        pytest.skip("needs /proc to see when the command line starts loading")
     proc = subprocess.Popen([*CLI, "walk", "--steps", "1", "--out", str(tmp_path / "o")], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(0.3)  # while Python and the command line load
+    _wait_until_loading_numpy(proc.pid)
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
-    # 130 from our handler; -2 if the signal came before Python had its own (still no output).
-    assert proc.returncode in (130, -signal.SIGINT), err
-    assert "Traceback" not in err and len(err.strip().splitlines()) <= 1
+    assert proc.returncode == 130, err
+    assert err.strip() == "biped-pin: interrupted; no partial output was left"
     assert not (tmp_path / "o").exists()
 
 
