@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -14,6 +15,19 @@ CLI = [sys.executable, "-m", "biped_pin"]
 def run_cli(*args: str, timeout: float = 300, **kw) -> subprocess.CompletedProcess:
     """Run ``biped-pin ARGS`` in a fresh interpreter; stdout and stderr captured as text."""
     return subprocess.run([*CLI, *args], capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def eventually(condition: Callable[[], object], what: str, timeout: float = 60.0):
+    """Poll ``condition`` until it returns something true, and return that; fail naming ``what``
+    after ``timeout`` seconds. For states another process reaches in its own time: never a fixed sleep."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value:
+            return value
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{what}: not reached within {timeout} s")
+        time.sleep(0.02)
 
 
 def directional_difference(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, direction: np.ndarray,

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from biped_pin import urdf_string
-from tests.helpers import CLI
+from tests.helpers import CLI, eventually
 from tests.helpers import run_cli as run
 
 
@@ -62,10 +62,13 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
 
 @pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupted_walk_leaves_no_partial_output(tmp_path, sig, code):
-    # 20 steps take about 10 s here, far longer than the 3 s before the signal.
     proc = subprocess.Popen([*CLI, "walk", "--steps", "20", "--out", str(tmp_path)], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)
+    for _ in range(60000):  # the signal comes once the walk has begun (its staging folder exists)
+        if any(p.name.startswith(".staging-") for p in tmp_path.iterdir()) or proc.poll() is not None:
+            break
+        time.sleep(0.001)
+    assert proc.poll() is None, "the walk ended before it could be interrupted"
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err
@@ -168,9 +171,8 @@ def test_sigterm_stops_the_view_server(tmp_path):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 143, err
-    time.sleep(0.3)
-    servers = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
-    assert "biped_pin.viewer.server" not in servers
+    eventually(lambda: "biped_pin.viewer.server" not in subprocess.run(["ps", "-eo", "args"], capture_output=True,
+                                                                      text=True).stdout, "the view server gone")
     import socket
 
     with socket.socket() as s:  # nobody listens on the page's port any more

@@ -4,7 +4,6 @@ in a real browser (headless Chromium) where one is installed."""
 import io
 import os
 import subprocess
-import time
 
 import numpy as np
 import pytest
@@ -14,6 +13,7 @@ from biped_pin.viewer import NullBackend, export_replay, serve, walk_frames
 from biped_pin.viewer.backend import draw
 from biped_pin.viewer.frames import physical_name
 from tests.browser import find_browser, start_driver
+from tests.helpers import eventually
 
 PARTS = {"right_foot_0", "right_foot_1", "right_shin_0", "right_thigh_0", "pelvis_0", "torso_0", "torso_1",
          "left_thigh_0", "left_shin_0", "left_foot_0", "left_foot_1"}
@@ -95,13 +95,24 @@ return {top: kids(viewer.scene_tree), robot: kids(robot), markers: kids(markers)
 """
 
 
+def _script_once_loaded(driver, script, ready):
+    """The script's result once ``ready`` says the page has built it; None while it cannot run yet."""
+    from selenium.common.exceptions import JavascriptException
+
+    try:
+        info = driver.execute_script(script)
+    except JavascriptException:  # the scene tree is still being built
+        return None
+    return info if ready(info) else None
+
+
 def _check_page(driver, robot_log, fps=30.0):
-    time.sleep(1.0)
+    info = eventually(lambda: _script_once_loaded(driver, SCENE_JS, lambda i: i["frames"] > 0 and PARTS <= set(i["robot"])),
+                      "the page's robot and animation loaded")
     # JavaScript errors only: the live server has no favicon, a 404 the browser logs as "network".
     errors = [e for e in driver.get_log("browser")
               if e["level"] == "SEVERE" and not (e.get("source") == "network" and "favicon.ico" in e["message"])]
     assert errors == [], errors
-    info = driver.execute_script(SCENE_JS)
     assert info["canvases"] >= 1
     assert "meshcat" in info["top"]
     assert PARTS <= set(info["robot"])
@@ -146,8 +157,7 @@ def test_live_server_in_a_real_browser(robot, log):
             driver.quit()
     finally:
         backend.close()
-    time.sleep(0.2)
-    assert meshcat_servers() == before
+    eventually(lambda: meshcat_servers() == before, "the meshcat servers stopped")
 
 
 def test_two_live_servers_take_different_ports(robot, log):
@@ -155,8 +165,7 @@ def test_two_live_servers_take_different_ports(robot, log):
     with serve(robot, log) as a, serve(robot, log) as b:
         assert a.url != b.url  # the second finds the next free port
         assert meshcat_servers() == before + 2
-    time.sleep(0.2)
-    assert meshcat_servers() == before
+    eventually(lambda: meshcat_servers() == before, "the meshcat servers stopped")
 
 
 @needs_browser
@@ -170,15 +179,18 @@ def test_mesh_replay_of_another_robot_in_a_real_browser(tmp_path):
     driver = start_driver()
     try:
         driver.get(path.resolve().as_uri())
-        time.sleep(1.5)
-        info = driver.execute_script("""
+        talos_js = """
             const root = viewer.scene_tree.find(["meshcat"]);
             const vis = root.children["robot"].children["visuals"];
             const c = viewer.animator.actions.length ? viewer.animator.actions[0].getClip() : null;
-            return {parts: Object.keys(vis.children), frames: c ? c.tracks[0].times.length : 0};""")
+            return {parts: Object.keys(vis.children), frames: c ? c.tracks[0].times.length : 0};"""
+        names = {g.name for g in b.robot.visual_model.geometryObjects}
+        info = eventually(lambda: _script_once_loaded(driver, talos_js,
+                                                      lambda i: i["frames"] > 0 and names <= set(i["parts"])),
+                          "the Talos replay loaded")
+
     finally:
         driver.quit()
-    names = {g.name for g in b.robot.visual_model.geometryObjects}
     assert names <= set(info["parts"])
     assert info["frames"] == int((wl.time[-1] - wl.time[0]) * 30 + 1e-9) + 1
 
