@@ -23,10 +23,10 @@ from biped_pin.sim.welded import simulate_step, thesis_step
 KP, KV = 1e4, 200.0
 
 
-def ours(robot, jt, steps):
+def ours(robot, jt, steps, engine):
     ct = ComputedTorque(robot.model, KP, KV)
     for _ in range(steps):
-        simulate_step(robot, jt, ct)
+        simulate_step(robot, jt, ct, engine=engine)
 
 
 def naive(robot, refs, jt, steps):
@@ -103,34 +103,47 @@ def mujoco_runner(jt):
 
 
 def main() -> None:
+    from biped_pin import walk
+    from biped_pin.sim import native
+    from biped_pin.sim.plant import WeldedPlant
+
     robot = load_robot()
     refs, jt = thesis_step(robot)
-    rows = []
-    t2 = median_time(lambda: ours(robot, jt, 1), 5)
-    t8 = median_time(lambda: ours(robot, jt, 4), 3)
-    tn = median_time(lambda: naive(robot, refs, jt, 1), 3)
-    rows.append(("biped-pin, 2 s step", t2, 2.0))
-    rows.append(("biped-pin, 4 steps (8 s)", t8, 8.0))
-    rows.append(("naive loop (per-tick IK, C matrix, solve), 2 s", tn, 2.0))
-    from biped_pin import walk
-
-    te = median_time(lambda: walk(robot, 4), 3)
-    rows.append(("walk(load_robot(), 4) end to end: plan, IK, sim, log (10 s)", te, 10.0))
+    compiled = native.extension() is not None
+    rows = []  # (name, median [s], simulated [s])
+    te = median_time(lambda: walk(robot, 4), 5)
+    rows.append(("walk(load_robot(), 4) end to end (plan, IK, sim, log), 10 s", te, 10.0))
+    tep = median_time(lambda: walk(robot, 4, plant=WeldedPlant("python")), 3)
+    rows.append(("the same walk, Python loop (engine='python')", tep, 10.0))
+    tc = None
+    if compiled:
+        tc = median_time(lambda: ours(robot, jt, 5, "compiled"), 5)
+        rows.append(("simulation loop alone, compiled: five 2 s steps (10 s)", tc, 10.0))
+    else:
+        print("the biped-pin-native extension is not installed: no compiled rows (pip install ./native)")
+    tp = median_time(lambda: ours(robot, jt, 5, "python"), 3)
+    rows.append(("simulation loop alone, Python reference: five 2 s steps (10 s)", tp, 10.0))
     mj = mujoco_runner(jt)
-    tm10 = None
+    tm = None
     if mj is not None:
-        tm = median_time(lambda: mj(1), 5)
-        tm10 = median_time(lambda: mj(5), 3)
-        rows.append(("MuJoCo mj_step RK4, same law from Python, 2 s", tm, 2.0))
-        rows.append(("MuJoCo mj_step RK4, same law from Python, 10 s", tm10, 10.0))
+        tm = median_time(lambda: mj(5), 3)
+        rows.append(("MuJoCo mj_step RK4, the same law from Python, 10 s", tm, 10.0))
         print(f"MuJoCo run tracks the references: final joint error {mj(1):.1e} rad")
-    print(f"machine: {platform.machine()}, CPython {platform.python_version()}, pinocchio {pin.__version__}")
-    base = t2 / 2.0
+    tn = median_time(lambda: naive(robot, refs, jt, 1), 3)
+    rows.append(("naive Pinocchio loop (per-tick IK, C matrix, solve), 2 s", tn, 2.0))
+    print(f"machine: {platform.machine()} {platform.processor() or ''}, CPython {platform.python_version()}, "
+          f"pinocchio {pin.__version__}, compiled loop {'yes' if compiled else 'no'}")
+    ref = tm / 10.0 if tm is not None else tp / 10.0
+    what = "MuJoCo" if tm is not None else "Python loop"
     for name, t, sim in rows:
-        print(f"{name:<62}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:6.1f} ms per simulated s, "
-              f"{(t / sim) / base:5.2f} x biped-pin)")
-    if tm10 is not None:
-        print(f"end-to-end walk / MuJoCo-from-Python on the same 10 s: {te / tm10:.2f} (issue target 0.5)")
+        print(f"{name:<66}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:7.2f} ms per simulated s, "
+              f"{(t / sim) / ref:6.3f} x {what})")
+    if tm is not None:
+        print(f"end to end / MuJoCo-from-Python, the same 10 s: {te / tm:.3f} (issue target 0.5)")
+        if tc is not None:
+            print(f"compiled simulation loop / MuJoCo-from-Python: {tc / tm:.3f} (issue target 0.25)")
+    if tc is not None:
+        print(f"Python loop / compiled loop: {tp / tc:.1f}x; end to end, Python / compiled: {tep / te:.1f}x")
 
 
 if __name__ == "__main__":

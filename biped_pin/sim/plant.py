@@ -110,6 +110,14 @@ class WeldedPlant:
     name = "welded"
     bases = ("welded",)
 
+    def __init__(self, engine: str = "auto"):
+        """``engine``: ``"auto"``, ``"compiled"`` or ``"python"`` (:func:`biped_pin.sim.welded.simulate`)."""
+        from biped_pin.sim.native import ENGINES
+
+        if engine not in ENGINES:
+            raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES}")
+        self.engine = engine
+
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
         """Simulate each single support from where the last one ended, re-basing between them."""
@@ -119,7 +127,7 @@ class WeldedPlant:
         q, qd = biped.q0.copy(), np.zeros(7)
         parts: list[dict[str, NDArray]] = []
         for i, ph in enumerate(phases):
-            log = simulate_step(biped, ph.reference, controller, motors, q0=q, qd0=qd)
+            log = simulate_step(biped, ph.reference, controller, motors, q0=q, qd0=qd, engine=self.engine)
             sl = slice(1, None) if i > 0 else slice(None)  # a phase's first sample repeats the last one's time
             n = log.time[sl].size
             T = stance.placement.homogeneous

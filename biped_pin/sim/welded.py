@@ -31,6 +31,7 @@ from biped_pin.planners import (
     step_references,
 )
 from biped_pin.robot.params import BipedParams
+from biped_pin.sim import native
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.reaction import ContactReport, contact_report, ground_reaction, lateral_margin, sole_margin
 
@@ -175,6 +176,7 @@ def simulate(
     integrator: str = "rk4",
     time: ArrayLike | None = None,
     hold: bool = True,
+    engine: str = "auto",
 ) -> StepLog:
     """Simulate the robot in closed loop, Fig. 4.2, and log every sample.
 
@@ -196,6 +198,9 @@ def simulate(
             (zero-order hold, a digital controller). False: the law is evaluated
             at every integrator stage (an ideal continuous controller; needs a
             reference function and a law without internal state).
+        engine: ``"auto"`` (the compiled loop of :mod:`biped_pin.sim.native` where it
+            applies and is installed), ``"compiled"`` (that loop, or an error saying why
+            not) or ``"python"`` (this function's own loop, the reference).
     """
     bank = MotorBank() if motors is None else motors
     if isinstance(reference, JointTrajectory):
@@ -248,7 +253,14 @@ def simulate(
     gf, gm, zmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
     lifted = np.zeros(n, dtype=bool)
 
-    for k in range(n):
+    compiled = native.resolve(engine, controller, bank, integrator, hold, ref_fn is None)
+    if compiled:
+        assert isinstance(reference, JointTrajectory)
+        out["q"], out["qd"], out["qdd"], out["voltage"] = native.run_loop(
+            links, controller, bank, D, t, reference.q, reference.qd, reference.qdd, q, qd)
+        out["q_d"], out["qd_d"], out["qdd_d"] = reference.q.copy(), reference.qd.copy(), reference.qdd.copy()
+
+    for k in range(0 if compiled else n):
         tk = float(t[k])
         ref = ref_at(k)
         V = command(tk, q, qd, ref)
@@ -292,9 +304,12 @@ def simulate(
     out["tau"] = bank.joint_torque(out["voltage"], out["qd"], out["qdd"]) - D * out["qd"]
     out["current"] = bank.current(out["voltage"], out["qd"])
     ankle = out["tau"][:, 0].copy()
-    for k in range(n):
-        gr = ground_reaction(links, ldata, out["q"][k], out["qd"][k], out["qdd"][k])
-        gf[k], gm[k], zmp[k], lifted[k] = gr.force, gr.moment, gr.zmp, gr.lifted
+    if compiled or (engine == "auto" and native.extension() is not None):
+        gf, gm, zmp, lifted = native.ground_reactions(links, out["q"], out["qd"], out["qdd"])
+    else:
+        for k in range(n):
+            gr = ground_reaction(links, ldata, out["q"][k], out["qd"][k], out["qdd"][k])
+            gf[k], gm[k], zmp[k], lifted[k] = gr.force, gr.moment, gr.zmp, gr.lifted
     return StepLog(
         time=t.copy(), q=out["q"], qd=out["qd"], qdd=out["qdd"],
         q_d=out["q_d"], qd_d=out["qd_d"], qdd_d=out["qdd_d"],
@@ -315,13 +330,14 @@ def simulate_step(
     q0: ArrayLike | None = None,
     qd0: ArrayLike | None = None,
     damping: ArrayLike = 0.0,
+    engine: str = "auto",
 ) -> StepLog:
     """One single-support phase, Fig. 4.2: :func:`simulate` with sampled references.
 
     ``dt`` [s], when given, must equal the references' sample period (the
-    control period); the references fix it.
+    control period); the references fix it. ``engine`` as in :func:`simulate`.
     """
     if dt is not None and abs(float(references.time[1] - references.time[0]) - dt) > 1e-12:
         raise InvalidInput(f"dt = {dt} s differs from the references' period "
                            f"{references.time[1] - references.time[0]} s; resample the references")
-    return simulate(robot, references, controller, motors, q0, qd0, damping, integrator)
+    return simulate(robot, references, controller, motors, q0, qd0, damping, integrator, engine=engine)

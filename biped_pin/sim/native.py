@@ -1,0 +1,133 @@
+"""The compiled welded-plant loop: the ``biped-pin-native`` extension, and when it applies.
+
+The extension (``native/``, C++ on the pin wheel's libpinocchio, built by nanobind and
+scikit-build-core) runs :func:`biped_pin.sim.welded.simulate`'s closed loop (the law, the
+motor inverse (4.10), ABA with the motors (4.14), RK4 with held voltages) and the logged
+ground reaction (3.1)-(3.5), the same floating-point operations in the same order. The
+Python loop stays the reference: ``engine="python"`` runs it, and the tests compare the two.
+
+It applies to the thesis's four laws (PD, PD + gravity, PID, computed torque) with Table
+4.1's motors or ideal actuators, RK4 with the law's output held; anything else (another
+law, a reference function, the scipy integrator) runs in Python.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped_pin.errors import InvalidParameter
+
+Array = NDArray[np.float64]
+
+ENGINES = ("auto", "compiled", "python")
+"""``auto``: the compiled loop where it applies and is installed, else Python."""
+
+_LAWS = {"PD": 0, "PDGravity": 1, "PID": 2, "ComputedTorque": 3}
+
+
+def extension():
+    """The extension module, or None when it is not installed or built for another Pinocchio."""
+    try:
+        import biped_pin_native
+        import pinocchio as pin
+    except ImportError:
+        return None
+    return biped_pin_native if biped_pin_native.PIN_VERSION == pin.__version__ else None
+
+
+def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str | None:
+    """Why the compiled loop cannot run this simulation (None: it can)."""
+    from biped_pin.sim.motor import IdealActuators, MotorBank
+
+    if extension() is None:
+        return "the biped-pin-native extension is not installed (pip install ./native) or not built for this pin"
+    if type(controller).__name__ not in _LAWS or type(controller).__module__ not in (
+            "biped_pin.control.classical", "biped_pin.control.computed_torque"):
+        return f"the law {type(controller).__name__} has no compiled form (PD, PDGravity, PID, ComputedTorque do)"
+    if type(bank) not in (MotorBank, IdealActuators):
+        return f"the actuators {type(bank).__name__} have no compiled form (MotorBank, IdealActuators do)"
+    if integrator != "rk4" or not hold or not sampled:
+        return "the compiled loop integrates sampled references by RK4 with the law's output held"
+    return None
+
+
+def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled: bool) -> bool:
+    """Whether to run compiled: ``engine`` checked against what applies.
+
+    Raises:
+        InvalidParameter: an unknown engine, or ``"compiled"`` where it cannot run.
+    """
+    if engine not in ENGINES:
+        raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES}")
+    if engine == "python":
+        return False
+    reason = why_not(controller, bank, integrator, hold, sampled)
+    if reason is not None and engine == "compiled":
+        raise InvalidParameter(f"engine = 'compiled': {reason}")
+    return reason is None
+
+
+_CACHE: dict[int, tuple[object, tuple[float, ...], object]] = {}
+
+
+def _fingerprint(model) -> tuple[float, ...]:
+    """What a caller is likely to change in a model in place: armature, masses, levers, gravity."""
+    values = [*model.armature, *model.gravity.linear]
+    for inertia in model.inertias:
+        values += [inertia.mass, *inertia.lever, *inertia.inertia.ravel()]
+    return tuple(float(v) for v in values)
+
+
+def dynamics(model):
+    """The extension's copy of a Pinocchio model, rebuilt from its text archive (which
+    round-trips every double), cached per model object while its fingerprint holds.
+    """
+    key, fp = id(model), _fingerprint(model)
+    found = _CACHE.get(key)
+    if found is not None and found[0] is model and found[1] == fp:
+        return found[2]
+    if len(_CACHE) > 64:
+        _CACHE.clear()
+    dyn = extension().Dynamics(model.saveToString())
+    _CACHE[key] = (model, fp, dyn)
+    return dyn
+
+
+def run_loop(links, controller, bank, damping: Array, t: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array,
+             q0: Array, qd0: Array) -> tuple[Array, Array, Array, Array]:
+    """The closed loop of :func:`biped_pin.sim.welded.simulate` compiled: (q, qd, qdd, V), each (N, nv).
+
+    ``links`` is the robot's model without motors; the extension adds the motors' armature
+    as :meth:`~biped_pin.sim.motor.MotorBank.with_armature` does. The coefficients are
+    computed here exactly as :class:`~biped_pin.sim.motor.MotorBank` computes them per tick.
+    """
+    from biped_pin.sim.motor import IdealActuators
+
+    ext = extension()
+    kind = _LAWS[type(controller).__name__]
+    nv = links.nv
+    zeros = np.zeros(nv)
+    law_model = getattr(controller, "model", links)
+    kp, kv = controller.kp, controller.kv
+    ki = getattr(controller, "ki", zeros)
+    law_damping = getattr(controller, "damping", zeros)
+    ideal = isinstance(bank, IdealActuators)
+    gV, gE = bank.linear_coefficients()
+    drag = gE + (bank.r**2 * bank.fm + damping)
+    rf = bank.r**2 * bank.fm
+    inv = bank.Ra / (bank.r * bank.Ka)
+    kbr = bank.Kb * bank.r
+    limited = bool(np.isfinite(bank.v_max).any())
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    one = np.ones(nv)
+    return ext.simulate_welded(
+        dynamics(links), f(bank.armature), dynamics(law_model), kind, f(kp * one), f(kv * one), f(ki * one),
+        f(law_damping * one), ideal, f(rf), f(bank.armature), f(inv), f(kbr), f(bank.v_max), limited, f(gV), f(drag),
+        f(t), f(q_ref), f(qd_ref), f(qdd_ref), f(q0), f(qd0))
+
+
+def ground_reactions(links, q: Array, qd: Array, qdd: Array) -> tuple[Array, Array, Array, NDArray[np.bool_]]:
+    """:func:`biped_pin.sim.reaction.ground_reaction` for every sample, compiled: (force, moment, zmp, lifted)."""
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    return extension().ground_reactions(dynamics(links), f(q), f(qd), f(qdd))

@@ -1,0 +1,197 @@
+// biped-pin's compiled simulation loop: the welded plant's closed-loop RK4 of
+// biped_pin/sim/welded.py::simulate (Fig. 4.2 of the thesis), tick for tick the
+// same floating-point operations, on the pin wheel's libpinocchio (ABA, RNEA and
+// the generalized gravity are its explicit instantiations, the ones the Python
+// bindings call). biped_pin/sim/welded.py stays the reference; tests compare the two.
+//
+// Units: q [rad], qd [rad/s], qdd [rad/s^2], t [s], voltages [V] (torques [N m] for
+// ideal actuators), forces [N], moments [N m], the ZMP [m].
+
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/serialization.hpp>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace nb = nanobind;
+using Vec = Eigen::VectorXd;
+using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using Out2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+using OutB = nb::ndarray<nb::numpy, bool, nb::ndim<1>>;
+
+namespace {
+
+// A Pinocchio model, rebuilt from the text archive Python's Model.saveToString writes
+// (every double round-trips exactly), with its Data.
+struct Dynamics {
+  pinocchio::Model model;
+  pinocchio::Data data;
+  explicit Dynamics(const std::string &archive) {
+    model.loadFromString(archive);
+    data = pinocchio::Data(model);
+  }
+  int nv() const { return model.nv; }
+};
+
+Out2 new_array(size_t rows, size_t cols) {
+  double *buf = new double[rows * cols]();
+  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<double *>(p); });
+  return Out2(buf, {rows, cols}, owner);
+}
+
+Eigen::Map<const Vec> vec(const In1 &a, long n, const char *name) {
+  if (static_cast<long>(a.shape(0)) != n)
+    throw std::invalid_argument(std::string(name) + ": expected " + std::to_string(n) + " values");
+  return Eigen::Map<const Vec>(a.data(), n);
+}
+
+void check_rows(const In2 &a, size_t n, long nv, const char *name) {
+  if (a.shape(0) != n || static_cast<long>(a.shape(1)) != nv)
+    throw std::invalid_argument(std::string(name) + ": expected (" + std::to_string(n) + ", " + std::to_string(nv) +
+                                ")");
+}
+
+enum Law { PD = 0, PD_GRAVITY = 1, PID = 2, COMPUTED_TORQUE = 3 };
+
+// simulate() of biped_pin/sim/welded.py with hold=True and integrator="rk4":
+// the law once per period, its voltages held over the period, (4.14) integrated.
+nb::tuple simulate_welded(Dynamics &links, In1 armature_, Dynamics &law_model, int law, In1 kp_, In1 kv_, In1 ki_, In1 damp_,
+                          bool ideal, In1 rf_, In1 arm_, In1 inv_, In1 kbr_, In1 vmax_, bool limited, In1 gV_,
+                          In1 drag_, In1 t_, In2 q_ref, In2 qd_ref, In2 qdd_ref, In1 q0_, In1 qd0_) {
+  const long nv = links.model.nv;
+  if (links.model.nq != nv || law_model.model.nv != nv)
+    throw std::invalid_argument("the plant and the law need the same revolute joints (nq = nv)");
+  // The plant: the links with the motors' reflected rotor inertia r^2 Jm as armature (4.14).
+  pinocchio::Model plant = links.model;
+  plant.armature = vec(armature_, nv, "armature");
+  pinocchio::Data pdata(plant);
+  const size_t n = t_.shape(0);
+  if (n < 2) throw std::invalid_argument("the run needs at least two samples");
+  check_rows(q_ref, n, nv, "q_ref");
+  check_rows(qd_ref, n, nv, "qd_ref");
+  check_rows(qdd_ref, n, nv, "qdd_ref");
+  const Vec kp = vec(kp_, nv, "kp"), kv = vec(kv_, nv, "kv"), ki = vec(ki_, nv, "ki"), damp = vec(damp_, nv, "damping");
+  const Vec rf = vec(rf_, nv, "rf"), arm = vec(arm_, nv, "armature"), inv = vec(inv_, nv, "inv");
+  const Vec kbr = vec(kbr_, nv, "kbr"), vmax = vec(vmax_, nv, "v_max"), gV = vec(gV_, nv, "gV");
+  const Vec drag = vec(drag_, nv, "drag");
+  const double *t = t_.data();
+
+  Out2 Q = new_array(n, nv), QD = new_array(n, nv), QDD = new_array(n, nv), VV = new_array(n, nv);
+  {
+    nb::gil_scoped_release release;
+    Vec q = vec(q0_, nv, "q0"), qd = vec(qd0_, nv, "qd0");
+    Vec integral = Vec::Zero(nv), y(nv), tau(nv), em(nv), V(nv), u(nv);
+    bool have_prev = false;
+    double t_prev = 0.0;
+    const double dt = t[1] - t[0];
+    const double h = 0.5 * dt, s = dt / 6.0;
+
+    auto accel = [&](const Vec &qq, const Vec &vv) -> Vec {
+      u = gV.cwiseProduct(V) - drag.cwiseProduct(vv);  // (4.14): r Ka/Ra V - (back-EMF + friction) qd
+      return pinocchio::aba(plant, pdata, qq, vv, u, pinocchio::Convention::LOCAL);
+    };
+
+    for (size_t k = 0; k < n; ++k) {
+      Eigen::Map<const Vec> qr(q_ref.data() + k * nv, nv), vr(qd_ref.data() + k * nv, nv),
+          ar(qdd_ref.data() + k * nv, nv);
+      // The law, control/classical.py and control/computed_torque.py.
+      if (law == COMPUTED_TORQUE) {
+        y = ar - kv.cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.66)-(2.68)
+        tau = pinocchio::rnea(law_model.model, law_model.data, q, qd, y) + damp.cwiseProduct(qd);  // (2.64)
+      } else {
+        tau = (-kv).cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.71)
+        if (law == PD_GRAVITY)
+          tau = tau + pinocchio::computeGeneralizedGravity(law_model.model, law_model.data, q);  // (2.75)
+        if (law == PID) {  // (2.76), the integral by the rectangle rule
+          if (have_prev) integral = integral + (q - qr) * (t[k] - t_prev);
+          tau = tau - ki.cwiseProduct(integral);
+        }
+        have_prev = true;
+        t_prev = t[k];
+      }
+      // The motor inverse (4.10) solved for V (sim/motor.py MotorBank.voltage), then the supply limit.
+      if (ideal) {
+        V = tau;
+      } else {
+        em = tau + rf.cwiseProduct(qd);
+        if (law == COMPUTED_TORQUE) em = em + arm.cwiseProduct(y);
+        V = inv.cwiseProduct(em) + kbr.cwiseProduct(qd);
+        if (limited) V = V.cwiseMax(-vmax).cwiseMin(vmax);
+      }
+      const Vec a1 = accel(q, qd);
+      Eigen::Map<Vec>(Q.data() + k * nv, nv) = q;
+      Eigen::Map<Vec>(QD.data() + k * nv, nv) = qd;
+      Eigen::Map<Vec>(QDD.data() + k * nv, nv) = a1;
+      Eigen::Map<Vec>(VV.data() + k * nv, nv) = V;
+      if (k == n - 1) break;
+      // RK4 with the voltages held, in the reference's order of operations.
+      const Vec q2 = q + h * qd, v2 = qd + h * a1;
+      const Vec a2 = accel(q2, v2);
+      const Vec q3 = q + h * v2, v3 = qd + h * a2;
+      const Vec a3 = accel(q3, v3);
+      const Vec q4 = q + dt * v3, v4 = qd + dt * a3;
+      const Vec a4 = accel(q4, v4);
+      const Vec dq = ((qd + 2.0 * v2) + 2.0 * v3) + v4;
+      const Vec dv = ((a1 + 2.0 * a2) + 2.0 * a3) + a4;
+      q = q + s * dq;
+      qd = qd + s * dv;
+    }
+  }
+  return nb::make_tuple(Q, QD, QDD, VV);
+}
+
+// ground_reaction() of biped_pin/sim/reaction.py for every sample: the ground's wrench
+// on the welded stance foot about the sole origin, and the ZMP (3.1)-(3.5).
+nb::tuple ground_reactions(Dynamics &links, In2 q_, In2 qd_, In2 qdd_) {
+  const long nv = links.model.nv;
+  const size_t n = q_.shape(0);
+  check_rows(q_, n, nv, "q");
+  check_rows(qd_, n, nv, "qd");
+  check_rows(qdd_, n, nv, "qdd");
+  Out2 F = new_array(n, 3), M = new_array(n, 3), Z = new_array(n, 2);
+  bool *lifted = new bool[n]();
+  nb::capsule owner(lifted, [](void *p) noexcept { delete[] static_cast<bool *>(p); });
+  {
+    nb::gil_scoped_release release;
+    const pinocchio::Inertia &foot = links.model.inertias[0];
+    const Eigen::Vector3d weight = foot.mass() * links.model.gravity.linear();
+    const Eigen::Vector3d c = foot.lever();
+    const Eigen::Vector3d cw(c[1] * weight[2] - c[2] * weight[1], c[2] * weight[0] - c[0] * weight[2],
+                             c[0] * weight[1] - c[1] * weight[0]);
+    for (size_t k = 0; k < n; ++k) {
+      Eigen::Map<const Vec> q(q_.data() + k * nv, nv), v(qd_.data() + k * nv, nv), a(qdd_.data() + k * nv, nv);
+      pinocchio::rnea(links.model, links.data, q, v, a);
+      const pinocchio::Force f1 = links.data.liMi[1].act(links.data.f[1]);  // foot on shin, stance frame
+      const Eigen::Vector3d f = f1.linear() - weight, m = f1.angular() - cw;
+      for (int i = 0; i < 3; ++i) {
+        F.data()[3 * k + i] = f[i];
+        M.data()[3 * k + i] = m[i];
+      }
+      lifted[k] = f[2] <= 0.0;
+      Z.data()[2 * k] = lifted[k] ? 0.0 : -m[1] / f[2];
+      Z.data()[2 * k + 1] = lifted[k] ? 0.0 : m[0] / f[2];
+    }
+  }
+  return nb::make_tuple(F, M, Z, OutB(lifted, {n}, owner));
+}
+
+}  // namespace
+
+NB_MODULE(_loop, m) {
+  m.doc() = "biped-pin's compiled welded-plant loop on libpinocchio";
+  m.attr("PIN_VERSION") = BIPED_PIN_PIN_VERSION;
+  nb::class_<Dynamics>(m, "Dynamics")
+      .def(nb::init<const std::string &>(), nb::arg("archive"), "A model from Model.saveToString()'s text archive.")
+      .def_prop_ro("nv", &Dynamics::nv);
+  m.def("simulate_welded", &simulate_welded, "The welded plant's closed loop, RK4 with held voltages.");
+  m.def("ground_reactions", &ground_reactions, "The stance foot's ground wrench and ZMP per sample.");
+}

@@ -1,0 +1,105 @@
+"""The compiled welded-plant loop (native/) against the Python loop it reproduces.
+
+The reference is biped_pin.sim.welded.simulate's own loop (engine="python"); the
+compiled one must give the same walk to 1e-12. CI builds the extension
+(scripts/test), so there a missing extension fails instead of skipping.
+"""
+
+import os
+
+import numpy as np
+import pytest
+
+from biped_pin.control import PD, PID, ComputedTorque, PDGravity
+from biped_pin.control.adaptive import SlotineLi
+from biped_pin.control.gains import effective_inertia
+from biped_pin.errors import InvalidParameter
+from biped_pin.gait.engine import walk
+from biped_pin.sim import native
+from biped_pin.sim.motor import IdealActuators, Motor, MotorBank
+from biped_pin.sim.plant import WeldedPlant
+from biped_pin.sim.welded import simulate_step, thesis_step
+
+TOL = 1e-12
+
+
+@pytest.fixture(scope="module", autouse=True)
+def extension():
+    if native.extension() is None:
+        if os.environ.get("CI"):
+            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
+        pytest.skip("the biped-pin-native extension is not installed (pip install ./native)")
+
+
+@pytest.fixture(scope="module")
+def step(robot):
+    return thesis_step(robot)[1]
+
+
+def _diff(a, b, names):
+    return {k: float(np.max(np.abs(getattr(a, k) - getattr(b, k)))) for k in names}
+
+
+@pytest.mark.parametrize("controller", ["ct", "pd", "pdg", "pid"])
+def test_the_thesis_walk_is_the_python_loops_walk(robot, controller):
+    ref = walk(robot, 4, controller=controller, plant=WeldedPlant("python"))
+    out = walk(robot, 4, controller=controller, plant=WeldedPlant("compiled"))
+    d = _diff(ref, out, ("q", "qd", "qdd", "tau", "voltage", "current", "zmp", "ground_force", "sole_cop"))
+    assert max(d.values()) <= TOL, d
+    assert out.verdict_line() == ref.verdict_line()
+
+
+def _laws(robot, bank):
+    # Laws that believe in a wrong model: the torso 30 % heavier than the plant's; gains
+    # from the joints' effective inertia m (the thesis's tuning, section 2.6).
+    wrong = robot.model.copy()
+    wrong.inertias[-1].mass = 1.3 * wrong.inertias[-1].mass
+    m, w = effective_inertia(robot, bank), np.linspace(20.0, 30.0, 7)
+    return [ComputedTorque(wrong, 900.0, 60.0, damping=0.01), PD(w**2 * m, 2 * w * m),
+            PDGravity(w**2 * m, 2 * w * m, wrong), PID(w**2 * m, 2 * w * m, 5 * w**2 * m)]
+
+
+@pytest.mark.parametrize("motors", ["thesis", "ideal", "4 V supply"])
+def test_every_law_motor_model_and_damping_match(robot, step, motors):
+    bank = {"thesis": MotorBank(), "ideal": IdealActuators(), "4 V supply": MotorBank(Motor(max_voltage=4.0))}[motors]
+    q0 = step.q[0] + 0.01  # off the reference, so every gain acts
+    for law in _laws(robot, bank):
+        ref = simulate_step(robot, step, law, bank, q0=q0, damping=0.02, engine="python")
+        out = simulate_step(robot, step, law, bank, q0=q0, damping=0.02, engine="compiled")
+        d = _diff(ref, out, ("q", "qd", "qdd", "tau", "voltage", "ground_force", "ground_moment", "zmp"))
+        assert max(d.values()) <= TOL, (law.name, d)
+        assert np.array_equal(ref.lifted, out.lifted)
+        assert np.all(np.isfinite(ref.q)) and np.all(np.isfinite(ref.voltage))  # numbers compared, not NaNs
+    if motors == "4 V supply":
+        assert np.abs(out.voltage).max() == pytest.approx(4.0)  # the limit binds, in both loops
+
+
+def test_a_model_changed_in_place_is_not_served_from_the_cache(robot, step):
+    law = PD(np.full(7, 400.0), np.full(7, 40.0))
+    m = robot.model
+    before = simulate_step(robot, step, law, engine="compiled")
+    mass = m.inertias[-1].mass
+    try:
+        m.inertias[-1].mass = 2 * mass
+        ref = simulate_step(robot, step, law, engine="python")
+        out = simulate_step(robot, step, law, engine="compiled")
+    finally:
+        m.inertias[-1].mass = mass
+    assert np.abs(out.q - ref.q).max() <= TOL
+    assert np.abs(out.q - before.q).max() > 1e-3  # the heavier torso did change the run
+
+
+def test_compiled_refuses_what_it_cannot_run_by_name(robot, step):
+    with pytest.raises(InvalidParameter, match="SlotineLi"):
+        simulate_step(robot, step, SlotineLi(robot.model), engine="compiled")
+    with pytest.raises(InvalidParameter, match="RK4"):
+        simulate_step(robot, step, PD(np.ones(7), np.ones(7)), integrator="scipy", engine="compiled")
+    with pytest.raises(InvalidParameter, match="engine = 'fast'"):
+        WeldedPlant("fast")
+
+
+def test_auto_runs_python_for_a_law_without_a_compiled_form(robot, step):
+    # Two fresh laws: an adaptive law's estimate carries over from one run to the next.
+    a = simulate_step(robot, step, SlotineLi(robot.model), engine="auto")
+    b = simulate_step(robot, step, SlotineLi(robot.model), engine="python")
+    assert np.abs(a.q - b.q).max() <= TOL
