@@ -31,3 +31,8 @@ target_compile_definitions(_loop PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERS
 # the rpath points at the wheel's prefix next to this package for a direct import.
 set_target_properties(_loop PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS _loop LIBRARY DESTINATION biped_pin_native)
+
+# The CoG plan: pure numerics, no Pinocchio (biped_pin.planners imports it).
+nanobind_add_module(_plan NB_STATIC NOMINSIZE src/plan.cpp)
+target_compile_options(_plan PRIVATE -ffp-contract=off)
+install(TARGETS _plan LIBRARY DESTINATION biped_pin_native)

@@ -200,3 +200,15 @@ def test_joint_rates_of_non_finite_input_is_a_typed_error():
         joint_rates(np.full(7, np.nan), np.zeros(7))
     with pytest.raises(InvalidInput, match="task_velocity holds non-finite"):
         joint_rates(q, np.full(7, np.inf))
+
+
+def test_jacobian_rate_product_is_the_second_derivatives_contracted():
+    """Jdot qd term by term equals dJ : qd qd of task_jacobian's second derivatives (which the
+    finite-difference test above checks), at random states."""
+    from biped_pin.kinematics.task_space import jacobian_rate_product
+
+    rng = np.random.default_rng(3)
+    Q, V = rng.normal(size=(500, 7)), 3 * rng.normal(size=(500, 7))
+    _, H = task_jacobian(Q)
+    expected = np.einsum("...rjk,...j,...k->...r", H, V, V)
+    assert np.abs(jacobian_rate_product(Q, V) - expected).max() <= 1e-12 * np.abs(expected).max()

@@ -103,3 +103,22 @@ def test_auto_runs_python_for_a_law_without_a_compiled_form(robot, step):
     a = simulate_step(robot, step, SlotineLi(robot.model), engine="auto")
     b = simulate_step(robot, step, SlotineLi(robot.model), engine="python")
     assert np.abs(a.q - b.q).max() <= TOL
+
+
+@pytest.mark.parametrize("bound", [1.0, 0.4, 5.0])
+def test_the_compiled_cog_plan_is_the_python_plan(bound):
+    from biped_pin.planners import SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains
+
+    p = SpringFootPendulum()
+    k, ell = state_feedback_gains(p), observer_gains(p)
+    ref = plan_cog_x(p, k, ell, u_max=bound, compiled=False)
+    out = plan_cog_x(p, k, ell, u_max=bound, compiled=True)
+    assert np.abs(out.state - ref.state).max() <= TOL
+    assert np.abs(out.estimate - ref.estimate).max() <= TOL
+    assert np.abs(out.xdd_cg - ref.xdd_cg).max() <= 1e-10  # u = k (target - estimate): gains ~1e2 times the state
+    assert np.abs(out.xdd_cg).max() <= bound  # the bound holds
+    # Saturated samples agree except where |u| sits at the bound within rounding.
+    differ = out.saturated != ref.saturated
+    assert np.all(np.abs(np.abs(ref.xdd_cg[differ]) - bound) <= 1e-10)
+    rk4 = plan_cog_x(p, k, ell, u_max=bound, method="rk4")
+    assert np.abs(out.state - rk4.state).max() <= 1e-6  # the bound against the RK4 plan

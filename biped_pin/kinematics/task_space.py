@@ -41,9 +41,10 @@ def task_position(q: ArrayLike, params: BipedParams | None = None) -> Array:
                      ang["123"], xp, zp, ang["123567"]], axis=-1)
 
 
-def task_jacobian(q: ArrayLike, params: BipedParams | None = None) -> tuple[Array, Array]:
+def task_jacobian(q: ArrayLike, params: BipedParams | None = None, second: bool = True) -> tuple[Array, Array | None]:
     """(J, dJ) of the task coordinates: J = d task / dq, shape (..., 7, 7), and the
-    second derivatives dJ[..., r, j, k] = d^2 task_r / dq_j dq_k, for Jdot qd = dJ : qd qd.
+    second derivatives dJ[..., r, j, k] = d^2 task_r / dq_j dq_k, for Jdot qd = dJ : qd qd
+    (None with ``second=False``; :func:`jacobian_rate_product` gives Jdot qd directly).
     """
     Q = np.asarray(q, dtype=float)
     p = THESIS_PARAMS if params is None else params
@@ -51,20 +52,22 @@ def task_jacobian(q: ArrayLike, params: BipedParams | None = None) -> tuple[Arra
     l4 = p.torso.length
     shape = Q.shape[:-1]
     J = np.zeros((*shape, 7, 7))
-    H = np.zeros((*shape, 7, 7, 7))
+    H = np.zeros((*shape, 7, 7, 7)) if second else np.zeros((1, 7, 7, 7))  # a scratch pad when not wanted
 
     def add_sin(row: int, coef: float, idx: str, sign: float) -> None:
         # sign * coef * sin(S q) (row 0 / 4) ; derivative coef cos(Sq) S ; second -coef sin(Sq) S S^T
         S = _sel(idx)
         th = Q @ S
         J[..., row, :] += sign * coef * np.cos(th)[..., None] * S
-        H[..., row, :, :] += -sign * coef * np.sin(th)[..., None, None] * np.outer(S, S)
+        if second:
+            H[..., row, :, :] += -sign * coef * np.sin(th)[..., None, None] * np.outer(S, S)
 
     def add_cos(row: int, coef: float, idx: str, sign: float) -> None:
         S = _sel(idx)
         th = Q @ S
         J[..., row, :] += -sign * coef * np.sin(th)[..., None] * S
-        H[..., row, :, :] += -sign * coef * np.cos(th)[..., None, None] * np.outer(S, S)
+        if second:
+            H[..., row, :, :] += -sign * coef * np.cos(th)[..., None, None] * np.outer(S, S)
 
     for i, lk in _STANCE:
         for row_x, row_z in ((0, 2), (4, 5)):
@@ -81,14 +84,50 @@ def task_jacobian(q: ArrayLike, params: BipedParams | None = None) -> tuple[Arra
     ee = lambda v: v[..., None, None]  # noqa: E731
     AA, A4, F44 = np.outer(SA, SA), np.outer(SA, S4) + np.outer(S4, SA), np.outer(S4, S4)
     J[..., 0, :] += l4 * (e(cA * c4) * SA - e(sA * s4) * S4)
-    H[..., 0, :, :] += l4 * (ee(-sA * c4) * AA - ee(cA * s4) * A4 - ee(sA * c4) * F44)
     J[..., 2, :] += l4 * (e(-sA * c4) * SA - e(cA * s4) * S4)
-    H[..., 2, :, :] += l4 * (ee(-cA * c4) * AA + ee(sA * s4) * A4 - ee(cA * c4) * F44)
     J[..., 1, :] += -l4 * e(c4) * S4
-    H[..., 1, :, :] += l4 * ee(s4) * F44
     J[..., 3, :] += SA
     J[..., 6, :] += _sel("123567")
+    if not second:
+        return J, None
+    H[..., 0, :, :] += l4 * (ee(-sA * c4) * AA - ee(cA * s4) * A4 - ee(sA * c4) * F44)
+    H[..., 2, :, :] += l4 * (ee(-cA * c4) * AA + ee(sA * s4) * A4 - ee(cA * c4) * F44)
+    H[..., 1, :, :] += l4 * ee(s4) * F44
     return J, H
+
+
+def jacobian_rate_product(q: ArrayLike, qd: ArrayLike, params: BipedParams | None = None) -> Array:
+    """Jdot qd of the task coordinates, (..., 7): the contraction dJ : qd qd of
+    :func:`task_jacobian`'s second derivatives, term by term without forming them.
+
+    Each task term coef sin(S q) contributes -coef sin(S q) (S qd)^2, each coef cos(S q)
+    contributes -coef cos(S q) (S qd)^2; the torso point's products of two angles give
+    the cross terms written below.
+    """
+    Q, V = np.asarray(q, dtype=float), np.asarray(qd, dtype=float)
+    p = THESIS_PARAMS if params is None else params
+    L = {"l0": p.foot.length, "l1": p.shin.length, "l2": p.thigh.length}
+    l4 = p.torso.length
+    out = np.zeros(Q.shape)
+
+    def term(row: int, coef: float, idx: str, sign: float, fn) -> None:
+        S = _sel(idx)
+        out[..., row] += -sign * coef * fn(Q @ S) * (V @ S) ** 2
+
+    for i, lk in _STANCE:
+        for row_x, row_z in ((0, 2), (4, 5)):
+            term(row_x, L[lk], i, 1.0, np.sin)
+            term(row_z, L[lk], i, 1.0, np.cos)
+    for i, lk in _SWING:
+        term(4, L[lk], i, -1.0, np.sin)
+        term(5, L[lk], i, -1.0, np.cos)
+    SA = _sel("123")
+    A, q4, a, b = Q @ SA, Q[..., 3], V @ SA, V[..., 3]
+    sA, cA, s4, c4 = np.sin(A), np.cos(A), np.sin(q4), np.cos(q4)
+    out[..., 0] += l4 * (-sA * c4 * a**2 - cA * s4 * 2 * a * b - sA * c4 * b**2)
+    out[..., 2] += l4 * (-cA * c4 * a**2 + sA * s4 * 2 * a * b - cA * c4 * b**2)
+    out[..., 1] += l4 * s4 * b**2
+    return out
 
 
 SINGULAR_TOL = 1e-6
@@ -132,16 +171,16 @@ def joint_rates(
         if not np.all(np.isfinite(arr)):
             raise InvalidInput(f"{name} holds non-finite values, expected finite numbers")
     _check_singular(Q)
-    J, H = task_jacobian(Q, params)
+    J, _ = task_jacobian(Q, params, second=False)
     qd = np.linalg.solve(J, Xd[..., None])[..., 0]
     if task_acceleration is None:
         return qd, None
     Xdd = np.asarray(task_acceleration, dtype=float)
     if Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd)):
         raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
-    jdot_qd = np.einsum("...rjk,...j,...k->...r", H, qd, qd)
+    jdot_qd = jacobian_rate_product(Q, qd, params)
     qdd = np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0]
     return qd, qdd
 
 
-__all__ = ["SINGULAR_TOL", "joint_rates", "task_jacobian", "task_position"]
+__all__ = ["SINGULAR_TOL", "jacobian_rate_product", "joint_rates", "task_jacobian", "task_position"]

@@ -72,6 +72,15 @@ def _rk4(f, x: Array, u: float, dt: float) -> Array:
     return x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
 
 
+def _compiled_plan():
+    """The extension's plan module (pure numerics, like this package), or None."""
+    try:
+        from biped_pin_native import _plan
+    except ImportError:
+        return None
+    return _plan
+
+
 def steps_in(duration: float, dt: float) -> int:
     """The number of steps of size dt in duration, or InvalidDesign if dt does not divide it."""
     if not (math.isfinite(duration) and duration > 0):
@@ -96,6 +105,7 @@ def plan_cog_x(
     estimate0: ArrayLike | None = None,
     model: str = "linear",
     method: str | None = None,
+    compiled: bool | None = None,
 ) -> CogPlan:
     """Simulate the closed loop of Fig. 3.8b and return the planned CoG motion.
 
@@ -119,6 +129,8 @@ def plan_cog_x(
             a matrix exponential: the default for ``"linear"``) or ``"rk4"`` (the
             reference, and the only one for ``"nonlinear"``). The two agree to
             RK4's truncation error (below 1e-9 m at 1 kHz).
+        compiled: For ``"zoh"``: run its loop in the biped-pin-native extension (True),
+            in Python (False, the reference), or compiled when installed (None).
 
     Raises:
         InvalidDesign: u_max <= 0, dt not dividing the duration, bad shapes.
@@ -167,7 +179,13 @@ def plan_cog_x(
         E = expm(aug)
         Phi, Gamma = E[:8, :8], E[:8, 8]
         kt = float(k @ target)
-        for i in range(n + 1):
+        plan = _compiled_plan() if compiled is not False else None
+        if compiled and plan is None:
+            raise InvalidDesign("compiled = True: the biped-pin-native extension is not installed (pip install ./native)")
+        if plan is not None:
+            f8 = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+            states, estimates, us, sat = plan.zoh_plan(f8(Phi), f8(Gamma), f8(k), kt, f8(z), n, float(u_max))
+        for i in range(n + 1 if plan is None else 0):
             u = kt - float(k @ z[4:])  # (3.35)
             if abs(u) >= u_max:
                 u, sat[i] = math.copysign(u_max, u), True

@@ -28,12 +28,13 @@ _LAWS = {"PD": 0, "PDGravity": 1, "PID": 2, "ComputedTorque": 3}
 
 def extension():
     """The extension module, or None when it is not installed or built for another Pinocchio."""
+    import pinocchio as pin  # first: the extension links to the libpinocchio this loads
+
     try:
-        import biped_pin_native
-        import pinocchio as pin
+        from biped_pin_native import _loop
     except ImportError:
         return None
-    return biped_pin_native if biped_pin_native.PIN_VERSION == pin.__version__ else None
+    return _loop if _loop.PIN_VERSION == pin.__version__ else None
 
 
 def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str | None:

@@ -1,10 +1,6 @@
-"""biped-pin's compiled simulation loop (see biped_pin.sim.native for the Python side).
+"""biped-pin's compiled parts (the Python side: biped_pin.sim.native, biped_pin.planners.cog_plan).
 
-Import pinocchio first: the extension links to the libpinocchio it loaded.
+- ``biped_pin_native._loop``: the welded plant's closed loop on libpinocchio; import
+  pinocchio first, the extension links to the libpinocchio it loaded.
+- ``biped_pin_native._plan``: the CoG plan's loop, pure numerics.
 """
-
-import pinocchio  # noqa: F401  (loads libpinocchio, which the extension links to)
-
-from biped_pin_native._loop import PIN_VERSION, Dynamics, ground_reactions, simulate_welded
-
-__all__ = ["PIN_VERSION", "Dynamics", "ground_reactions", "simulate_welded"]
