@@ -179,7 +179,7 @@ def joint_rates(
     if Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd)):
         raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
     jdot_qd = jacobian_rate_product(Q, qd, params)
-    qdd: Array = np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0]
+    qdd = np.asarray(np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0], dtype=np.float64)
     return qd, qdd
 
 
