@@ -40,13 +40,58 @@ def _diff(a, b, names):
     return {k: float(np.max(np.abs(getattr(a, k) - getattr(b, k)))) for k in names}
 
 
+def _relative(a, b, names):
+    """Largest difference of each signal, relative to the signal's own largest magnitude."""
+    return {k: float(np.max(np.abs(getattr(a, k) - getattr(b, k))) / max(1.0, np.max(np.abs(getattr(a, k)))))
+            for k in names}
+
+
+SIGNALS = ("q", "qd", "qdd", "tau", "voltage", "current", "zmp", "ground_force", "sole_cop")
+
+
+@pytest.mark.parametrize("engine", ["compiled", "closed-form"])
 @pytest.mark.parametrize("controller", ["ct", "pd", "pdg", "pid"])
-def test_the_thesis_walk_is_the_python_loops_walk(robot, controller):
+def test_the_thesis_walk_is_the_python_loops_walk(robot, controller, engine):
     ref = walk(robot, 4, controller=controller, plant=WeldedPlant("python"))
-    out = walk(robot, 4, controller=controller, plant=WeldedPlant("compiled"))
-    d = _diff(ref, out, ("q", "qd", "qdd", "tau", "voltage", "current", "zmp", "ground_force", "sole_cop"))
+    out = walk(robot, 4, controller=controller, plant=WeldedPlant(engine))
+    d = _relative(ref, out, SIGNALS)
     assert max(d.values()) <= TOL, d
+    assert np.abs(out.q - ref.q).max() <= TOL  # joint angles: absolutely [rad]
     assert out.verdict_line() == ref.verdict_line()
+
+
+def test_the_closed_form_is_pinocchios_forward_dynamics(robot):
+    import pinocchio as pin
+
+    ext = native.extension()
+    p = native.closed_form_parameters(robot)
+    assert p is not None
+    rng = np.random.default_rng(7)
+    arm = MotorBank().armature
+    plant = robot.model.copy()
+    plant.armature = arm
+    data = plant.createData()
+    for _ in range(50):
+        q, qd, u = rng.uniform(-np.pi, np.pi, 7), 5 * rng.normal(size=7), 20 * rng.normal(size=7)
+        ref = pin.aba(plant, data, q, qd, u)
+        assert np.abs(ext.thesis_forward_dynamics(q, qd, u, p, arm) - ref).max() <= 1e-12 * max(1.0, np.abs(ref).max())
+
+
+def test_the_closed_form_is_refused_for_a_model_it_does_not_describe(robot, step):
+    import pinocchio as pin
+
+    from biped_pin import load_robot
+
+    heavy = load_robot()  # the same parameters, then the torso made heavier in the model only
+    heavy.model.inertias[-1] = pin.Inertia(2 * heavy.model.inertias[-1].mass, heavy.model.inertias[-1].lever,
+                                           heavy.model.inertias[-1].inertia)
+    assert native.closed_form_parameters(heavy) is None
+    with pytest.raises(InvalidParameter, match="closed form"):
+        simulate_step(heavy, step, PD(np.full(7, 400.0), np.full(7, 40.0)), engine="closed-form")
+    law = PD(np.full(7, 400.0), np.full(7, 40.0))
+    auto = simulate_step(heavy, step, law, engine="auto")  # falls back to ABA, which sees the heavy torso
+    ref = simulate_step(heavy, step, law, engine="python")
+    assert np.abs(auto.q - ref.q).max() <= TOL
 
 
 def _laws(robot, bank):

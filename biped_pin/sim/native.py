@@ -20,8 +20,12 @@ from biped_pin.errors import InvalidParameter
 
 Array = NDArray[np.float64]
 
-ENGINES = ("auto", "compiled", "python")
-"""``auto``: the compiled loop where it applies and is installed, else Python."""
+ENGINES = ("auto", "closed-form", "compiled", "python")
+"""``compiled``: the compiled loop on libpinocchio's ABA (any welded robot of revolute
+joints); ``closed-form``: the same loop on the thesis robot's dynamics in closed form
+(the corrected section 2.5, generated C++, checked against Pinocchio before use);
+``python``: the reference loop; ``auto``: the first of closed-form, compiled, python
+that applies."""
 
 _LAWS = {"PD": 0, "PDGravity": 1, "PID": 2, "ComputedTorque": 3}
 
@@ -53,28 +57,74 @@ def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str
     return None
 
 
-def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled: bool) -> bool:
-    """Whether to run compiled: ``engine`` checked against what applies.
+def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled: bool, robot=None) -> str:
+    """The loop to run, ``"closed-form"``, ``"compiled"`` or ``"python"``: ``engine``
+    checked against what applies.
 
     Raises:
-        InvalidParameter: an unknown engine, or ``"compiled"`` where it cannot run.
+        InvalidParameter: an unknown engine, or a compiled one where it cannot run, saying why.
     """
     if engine not in ENGINES:
         raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES}")
     if engine == "python":
-        return False
+        return "python"
     reason = why_not(controller, bank, integrator, hold, sampled)
-    if reason is not None and engine == "compiled":
-        raise InvalidParameter(f"engine = 'compiled': {reason}")
-    return reason is None
+    if reason is not None:
+        if engine != "auto":
+            raise InvalidParameter(f"engine = {engine!r}: {reason}")
+        return "python"
+    if engine == "compiled":
+        return "compiled"
+    params = closed_form_parameters(robot)
+    if params is None and engine == "closed-form":
+        raise InvalidParameter("engine = 'closed-form': the robot is not the thesis robot its parameters describe "
+                               "(its model differs from the closed form of section 2.5)")
+    return "closed-form" if params is not None else "compiled"
+
+
+def closed_form_parameters(robot) -> Array | None:
+    """The parameter vector of the generated closed form when it describes ``robot``'s model,
+    else None. Checked, once per model, against Pinocchio's ABA at the robot's q0 and two
+    other states to 1e-9 relative (the two agree to about 1e-14 where the model is the
+    thesis's; a URDF edited by hand or a model changed in place fails the check).
+    """
+    import pinocchio as pin
+
+    params = getattr(robot, "params", None)
+    model = getattr(robot, "model", None)
+    if params is None or model is None or model.nq != 7 or model.nv != 7 or extension() is None:
+        return None
+    p = np.array(list(params.symbols().values()), dtype=float)
+    key = (id(model), _fingerprint(model), tuple(p))
+    if key in _CHECKED:
+        return p if _CHECKED[key] else None
+    rng = np.random.default_rng(0)
+    arm = np.full(7, 0.03)
+    plant = model.copy()
+    plant.armature = arm
+    pdata = plant.createData()
+    ok = True
+    for q in (np.asarray(robot.q0, dtype=float), *(rng.uniform(-1.0, 1.0, size=(2, 7)))):
+        qd, u = rng.normal(size=7), rng.normal(size=7)
+        ref = pin.aba(plant, pdata, q, qd, u)
+        out = extension().thesis_forward_dynamics(q, qd, u, p, arm)
+        ok = ok and bool(np.abs(out - ref).max() <= 1e-9 * max(1.0, np.abs(ref).max()))
+    _CHECKED[key] = ok
+    return p if ok else None
+
+
+_CHECKED: dict[tuple, bool] = {}
 
 
 _CACHE: dict[int, tuple[object, tuple[float, ...], object]] = {}
 
 
 def _fingerprint(model) -> tuple[float, ...]:
-    """What a caller is likely to change in a model in place: armature, masses, levers, gravity."""
+    """What a caller is likely to change in a model in place: armature, joint placements,
+    masses, levers, inertias, gravity."""
     values = [*model.armature, *model.gravity.linear]
+    for placement in model.jointPlacements:
+        values += [*placement.translation, *placement.rotation.ravel()]
     for inertia in model.inertias:
         values += [inertia.mass, *inertia.lever, *inertia.inertia.ravel()]
     return tuple(float(v) for v in values)
@@ -96,12 +146,14 @@ def dynamics(model):
 
 
 def run_loop(links, controller, bank, damping: Array, t: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array,
-             q0: Array, qd0: Array) -> tuple[Array, Array, Array, Array]:
+             q0: Array, qd0: Array, params: Array | None = None) -> tuple[Array, Array, Array, Array]:
     """The closed loop of :func:`biped_pin.sim.welded.simulate` compiled: (q, qd, qdd, V), each (N, nv).
 
     ``links`` is the robot's model without motors; the extension adds the motors' armature
     as :meth:`~biped_pin.sim.motor.MotorBank.with_armature` does. The coefficients are
     computed here exactly as :class:`~biped_pin.sim.motor.MotorBank` computes them per tick.
+    ``params`` (from :func:`closed_form_parameters`): the plant's dynamics in closed form
+    instead of ABA.
     """
     from biped_pin.sim.motor import IdealActuators
 
@@ -123,7 +175,8 @@ def run_loop(links, controller, bank, damping: Array, t: Array, q_ref: Array, qd
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     one = np.ones(nv)
     return ext.simulate_welded(
-        dynamics(links), f(bank.armature), dynamics(law_model), kind, f(kp * one), f(kv * one), f(ki * one),
+        dynamics(links), f(bank.armature), params is not None, f(params if params is not None else np.zeros(0)),
+        dynamics(law_model), kind, f(kp * one), f(kv * one), f(ki * one),
         f(law_damping * one), ideal, f(rf), f(bank.armature), f(inv), f(kbr), f(bank.v_max), limited, f(gV), f(drag),
         f(t), f(q_ref), f(qd_ref), f(qdd_ref), f(q0), f(qd0))
 

@@ -198,9 +198,10 @@ def simulate(
             (zero-order hold, a digital controller). False: the law is evaluated
             at every integrator stage (an ideal continuous controller; needs a
             reference function and a law without internal state).
-        engine: ``"auto"`` (the compiled loop of :mod:`biped_pin.sim.native` where it
-            applies and is installed), ``"compiled"`` (that loop, or an error saying why
-            not) or ``"python"`` (this function's own loop, the reference).
+        engine: ``"python"`` (this function's own loop, the reference), or a compiled
+            loop of :mod:`biped_pin.sim.native`: ``"compiled"`` (on libpinocchio's ABA),
+            ``"closed-form"`` (on the thesis robot's generated closed form); each raises
+            saying why where it cannot run. ``"auto"``: the first that applies.
     """
     bank = MotorBank() if motors is None else motors
     if isinstance(reference, JointTrajectory):
@@ -253,11 +254,13 @@ def simulate(
     gf, gm, zmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
     lifted = np.zeros(n, dtype=bool)
 
-    compiled = native.resolve(engine, controller, bank, integrator, hold, ref_fn is None)
+    loop = native.resolve(engine, controller, bank, integrator, hold, ref_fn is None, robot)
+    compiled = loop != "python"
     if compiled:
         assert isinstance(reference, JointTrajectory)
+        params = native.closed_form_parameters(robot) if loop == "closed-form" else None
         out["q"], out["qd"], out["qdd"], out["voltage"] = native.run_loop(
-            links, controller, bank, D, t, reference.q, reference.qd, reference.qdd, q, qd)
+            links, controller, bank, D, t, reference.q, reference.qd, reference.qdd, q, qd, params)
         out["q_d"], out["qd_d"], out["qdd_d"] = reference.q.copy(), reference.qd.copy(), reference.qdd.copy()
 
     for k in range(0 if compiled else n):

@@ -11,6 +11,7 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
+#include <nanobind/eigen/dense.h>
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
@@ -20,6 +21,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+
+#include "thesis_dynamics.hpp"
 
 namespace nb = nanobind;
 using Vec = Eigen::VectorXd;
@@ -64,7 +67,28 @@ enum Law { PD = 0, PD_GRAVITY = 1, PID = 2, COMPUTED_TORQUE = 3 };
 
 // simulate() of biped_pin/sim/welded.py with hold=True and integrator="rk4":
 // the law once per period, its voltages held over the period, (4.14) integrated.
-nb::tuple simulate_welded(Dynamics &links, In1 armature_, Dynamics &law_model, int law, In1 kp_, In1 kv_, In1 ki_, In1 damp_,
+using Mat7 = Eigen::Matrix<double, 7, 7, Eigen::RowMajor>;
+using Vec7 = Eigen::Matrix<double, 7, 1>;
+
+// The thesis robot's forward dynamics in closed form: (H(q) + diag(armature)) qdd = u - h(q, qd),
+// H and h generated from the corrected section 2.5 (thesis_dynamics.hpp), solved by Cholesky.
+Vec thesis_accel(const Vec &q, const Vec &qd, const Vec &u, const double *params, const Vec &armature) {
+  Mat7 H;
+  Vec7 h;
+  biped_pin_native::thesis_dynamics(q.data(), qd.data(), params, H.data(), h.data());
+  H.diagonal() += armature;
+  return H.llt().solve(u - h);
+}
+
+Vec thesis_forward_dynamics(In1 q_, In1 qd_, In1 u_, In1 params_, In1 armature_) {
+  if (static_cast<int>(params_.shape(0)) != biped_pin_native::THESIS_PARAMETERS)
+    throw std::invalid_argument("params: expected " + std::to_string(biped_pin_native::THESIS_PARAMETERS) + " values");
+  return thesis_accel(vec(q_, 7, "q"), vec(qd_, 7, "qd"), vec(u_, 7, "u"), params_.data(), vec(armature_, 7, "armature"));
+}
+
+// closed_form: the plant's dynamics from thesis_accel with these parameters instead of ABA
+// (the caller has checked that they describe the same robot).
+nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 params_, Dynamics &law_model, int law, In1 kp_, In1 kv_, In1 ki_, In1 damp_,
                           bool ideal, In1 rf_, In1 arm_, In1 inv_, In1 kbr_, In1 vmax_, bool limited, In1 gV_,
                           In1 drag_, In1 t_, In2 q_ref, In2 qd_ref, In2 qdd_ref, In1 q0_, In1 qd0_) {
   const long nv = links.model.nv;
@@ -74,6 +98,10 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, Dynamics &law_model, i
   pinocchio::Model plant = links.model;
   plant.armature = vec(armature_, nv, "armature");
   pinocchio::Data pdata(plant);
+  if (closed_form && (nv != 7 || static_cast<int>(params_.shape(0)) != biped_pin_native::THESIS_PARAMETERS))
+    throw std::invalid_argument("closed_form: the thesis robot's 7 joints and its parameters are expected");
+  const double *params = params_.data();
+  const Vec armature = plant.armature;
   const size_t n = t_.shape(0);
   if (n < 2) throw std::invalid_argument("the run needs at least two samples");
   check_rows(q_ref, n, nv, "q_ref");
@@ -97,6 +125,7 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, Dynamics &law_model, i
 
     auto accel = [&](const Vec &qq, const Vec &vv) -> Vec {
       u = gV.cwiseProduct(V) - drag.cwiseProduct(vv);  // (4.14): r Ka/Ra V - (back-EMF + friction) qd
+      if (closed_form) return thesis_accel(qq, vv, u, params, armature);
       return pinocchio::aba(plant, pdata, qq, vv, u, pinocchio::Convention::LOCAL);
     };
 
@@ -193,5 +222,7 @@ NB_MODULE(_loop, m) {
       .def(nb::init<const std::string &>(), nb::arg("archive"), "A model from Model.saveToString()'s text archive.")
       .def_prop_ro("nv", &Dynamics::nv);
   m.def("simulate_welded", &simulate_welded, "The welded plant's closed loop, RK4 with held voltages.");
+  m.def("thesis_forward_dynamics", &thesis_forward_dynamics, nb::arg("q"), nb::arg("qd"), nb::arg("u"),
+        nb::arg("params"), nb::arg("armature"), "qdd of the thesis robot in closed form (corrected section 2.5).");
   m.def("ground_reactions", &ground_reactions, "The stance foot's ground wrench and ZMP per sample.");
 }
