@@ -121,7 +121,8 @@ _CACHE: dict[int, tuple[object, tuple[float, ...], object]] = {}
 
 def _fingerprint(model) -> tuple[float, ...]:
     """What a caller is likely to change in a model in place: armature, joint placements,
-    masses, levers, inertias, gravity."""
+    masses, levers, inertias, gravity.
+    """
     values = [*model.armature, *model.gravity.linear]
     for placement in model.jointPlacements:
         values += [*placement.translation, *placement.rotation.ravel()]

@@ -39,6 +39,7 @@ class SymbolicTerms(Terms):
 
 
 def main() -> None:
+    """Write the header."""
     q = sp.symbols("q[0:7]")
     qd = sp.symbols("qd[0:7]")
     p = {name: sp.Symbol(f"p[{i}]") for i, name in enumerate(NAMES)}
