@@ -167,3 +167,16 @@ def test_the_compiled_cog_plan_is_the_python_plan(bound):
     assert np.all(np.abs(np.abs(ref.xdd_cg[differ]) - bound) <= 1e-10)
     rk4 = plan_cog_x(p, k, ell, u_max=bound, method="rk4")
     assert np.abs(out.state - rk4.state).max() <= 1e-6  # the issue's bound against the RK4 plan
+
+
+def test_the_generated_header_is_what_the_thesis_module_generates():
+    """native/src/thesis_dynamics.hpp is generated from biped_pin.thesis; a change there
+    without regenerating it would leave the compiled closed form stale."""
+    import importlib.util
+    from pathlib import Path
+
+    tool = Path(__file__).resolve().parents[1] / "native" / "tools" / "generate_thesis_dynamics.py"
+    spec = importlib.util.spec_from_file_location("generate_thesis_dynamics", tool)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert f"sources with SHA-256 {module.source_digest()}" in module.HEADER.read_text(encoding="utf-8")

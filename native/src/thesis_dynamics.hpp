@@ -3,6 +3,7 @@
 // form, right leg in support: H(q) [kg m^2] (7 x 7, row-major) and h = C(q, qd) qd + g(q)
 // [N m], q [rad], qd [rad/s]. p: the parameters in this order: l0, l1, l2, l3, l4, lc1, lc2, lc3, lc7, m1, m2, m3, m4, m7, Iyy1, Iyy2, Iyy3, Iyy7, g0
 // (lengths [m], masses [kg], inertias [kg m^2], gravity [m/s^2]).
+// Generated from biped_pin/thesis sources with SHA-256 7e8c88eea2bce587417291bc6f36956502fadfb218c78c3c45348f0a475b2b17.
 #pragma once
 #include <cmath>
 

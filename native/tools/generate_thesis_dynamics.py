@@ -38,8 +38,24 @@ class SymbolicTerms(Terms):
         return sp.cos(sum(self.q[int(i) - 1] for i in idx))
 
 
-def main() -> None:
-    """Write the header."""
+HEADER = Path(__file__).resolve().parents[1] / "src" / "thesis_dynamics.hpp"
+SOURCES = ("_terms.py", "printed_h.py", "corrected_h.py", "printed_gc.py", "corrected_gc.py")
+"""The modules of biped_pin/thesis the closed form comes from."""
+
+
+def source_digest() -> str:
+    """SHA-256 of the thesis modules the header is generated from (written into it)."""
+    import hashlib
+
+    folder = Path(__file__).resolve().parents[2] / "biped_pin" / "thesis"
+    h = hashlib.sha256()
+    for name in SOURCES:
+        h.update((folder / name).read_bytes())
+    return h.hexdigest()
+
+
+def render() -> tuple[str, int, int]:
+    """The header's text, the number of shared subexpressions and of outputs."""
     q = sp.symbols("q[0:7]")
     qd = sp.symbols("qd[0:7]")
     p = {name: sp.Symbol(f"p[{i}]") for i, name in enumerate(NAMES)}
@@ -60,6 +76,7 @@ def main() -> None:
 // form, right leg in support: H(q) [kg m^2] (7 x 7, row-major) and h = C(q, qd) qd + g(q)
 // [N m], q [rad], qd [rad/s]. p: the parameters in this order: {", ".join(NAMES)}
 // (lengths [m], masses [kg], inertias [kg m^2], gravity [m/s^2]).
+// Generated from biped_pin/thesis sources with SHA-256 {source_digest()}.
 #pragma once
 #include <cmath>
 
@@ -75,9 +92,14 @@ constexpr int THESIS_PARAMETERS = {len(NAMES)};
 
 }}  // namespace biped_pin_native
 """
-    out = Path(__file__).resolve().parents[1] / "src" / "thesis_dynamics.hpp"
-    out.write_text(text, encoding="utf-8")
-    print(f"wrote {out.name}: {len(shared)} shared subexpressions, {len(outputs)} outputs")
+    return text, len(shared), len(outputs)
+
+
+def main() -> None:
+    """Write the header."""
+    text, shared, outputs = render()
+    HEADER.write_text(text, encoding="utf-8")
+    print(f"wrote {HEADER.name}: {shared} shared subexpressions, {outputs} outputs")
 
 
 if __name__ == "__main__":
