@@ -46,10 +46,33 @@ def joint_placements(model: pin.Model, Q: ArrayLike) -> tuple[Array, Array]:
             raise InvalidParameter(f"joint {model.names[j]!r} is a {model.joints[j].shortname()}; batched forward "
                                    "kinematics takes revolute joints about x, y or z")
         parent, P = model.parents[j], model.jointPlacements[j]
-        Rp = R[:, parent] @ P.rotation
-        p[:, j] = p[:, parent] + R[:, parent] @ P.translation
-        R[:, j] = Rp @ _rotations(QQ[:, model.joints[j].idx_q], axis)
+        Rp = _times_constant(R[:, parent], P.rotation)
+        p[:, j] = p[:, parent] + _times_vector(R[:, parent], P.translation)
+        _rotate_columns(Rp, QQ[:, model.joints[j].idx_q], axis, R[:, j])
     return R, p
+
+
+def _times_constant(R: Array, C: Array) -> Array:
+    """R @ C for a constant rotation C: a copy when C is exactly the identity (the same
+    numbers the product gives: every term but one is an exact zero).
+    """
+    return R.copy() if np.array_equal(C, np.eye(3)) else R @ C
+
+
+def _times_vector(R: Array, v: Array) -> Array:
+    """R @ v for (N, 3, 3) and a constant (3,), column by column, summed in the product's order."""
+    return R[:, :, 0] * v[0] + R[:, :, 1] * v[1] + R[:, :, 2] * v[2]
+
+
+def _rotate_columns(Rp: Array, angle: Array, axis: int, out: Array) -> None:
+    """out = Rp @ Rot_axis(angle), (N, 3, 3), by mixing two columns: the product's own
+    non-zero terms, summed in the same order, without a batched 3x3 product.
+    """
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    out[:, :, axis] = Rp[:, :, axis]
+    out[:, :, i] = Rp[:, :, i] * c + Rp[:, :, j] * s
+    out[:, :, j] = Rp[:, :, i] * -s + Rp[:, :, j] * c
 
 
 def frame_placements(model: pin.Model, R: Array, p: Array, frames: list[int]) -> tuple[Array, Array]:
@@ -59,8 +82,8 @@ def frame_placements(model: pin.Model, R: Array, p: Array, frames: list[int]) ->
     for k, fid in enumerate(frames):
         f = model.frames[fid]
         Rj, pj = R[:, f.parentJoint], p[:, f.parentJoint]
-        out_R[:, k] = Rj @ f.placement.rotation
-        out_p[:, k] = pj + Rj @ f.placement.translation
+        out_R[:, k] = Rj if np.array_equal(f.placement.rotation, np.eye(3)) else Rj @ f.placement.rotation
+        out_p[:, k] = pj + _times_vector(Rj, f.placement.translation)
     return out_R, out_p
 
 
