@@ -95,9 +95,9 @@ def closed_form_parameters(robot) -> Array | None:
     if params is None or model is None or model.nq != 7 or model.nv != 7 or extension() is None:
         return None
     p = np.array(list(params.symbols().values()), dtype=float)
-    key = (id(model), _fingerprint(model), tuple(p))
-    if key in _CHECKED:
-        return p if _CHECKED[key] else None
+    key = (id(model), tuple(p))
+    if key in _CHECKED and _CHECKED[key][0] == model:
+        return p if _CHECKED[key][1] else None
     rng = np.random.default_rng(0)
     arm = np.full(7, 0.03)
     plant = model.copy()
@@ -109,40 +109,30 @@ def closed_form_parameters(robot) -> Array | None:
         ref = pin.aba(plant, pdata, q, qd, u)
         out = extension().thesis_forward_dynamics(q, qd, u, p, arm)
         ok = ok and bool(np.abs(out - ref).max() <= 1e-9 * max(1.0, np.abs(ref).max()))
-    _CHECKED[key] = ok
+    if len(_CHECKED) > 64:
+        _CHECKED.clear()
+    _CHECKED[key] = (model.copy(), ok)
     return p if ok else None
 
 
-_CHECKED: dict[tuple, bool] = {}
+_CHECKED: dict[tuple, tuple[object, bool]] = {}
 
 
-_CACHE: dict[int, tuple[object, tuple[float, ...], object]] = {}
-
-
-def _fingerprint(model) -> tuple[float, ...]:
-    """What a caller is likely to change in a model in place: armature, joint placements,
-    masses, levers, inertias, gravity.
-    """
-    values = [*model.armature, *model.gravity.linear]
-    for placement in model.jointPlacements:
-        values += [*placement.translation, *placement.rotation.ravel()]
-    for inertia in model.inertias:
-        values += [inertia.mass, *inertia.lever, *inertia.inertia.ravel()]
-    return tuple(float(v) for v in values)
+_CACHE: dict[int, tuple[object, object]] = {}
 
 
 def dynamics(model):
     """The extension's copy of a Pinocchio model, rebuilt from its text archive (which
-    round-trips every double), cached per model object while its fingerprint holds.
+    round-trips every double). Cached per model object; a model changed in place since
+    (Pinocchio's own ``==`` on a kept copy tells) is rebuilt.
     """
-    key, fp = id(model), _fingerprint(model)
-    found = _CACHE.get(key)
-    if found is not None and found[0] is model and found[1] == fp:
-        return found[2]
+    found = _CACHE.get(id(model))
+    if found is not None and found[0] == model:
+        return found[1]
     if len(_CACHE) > 64:
         _CACHE.clear()
     dyn = extension().Dynamics(model.saveToString())
-    _CACHE[key] = (model, fp, dyn)
+    _CACHE[id(model)] = (model.copy(), dyn)
     return dyn
 
 
