@@ -180,3 +180,22 @@ def test_the_generated_header_is_what_the_thesis_module_generates():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     assert f"sources with SHA-256 {module.source_digest()}" in module.HEADER.read_text(encoding="utf-8")
+
+
+def test_the_floating_logs_kinematics_compiled_are_pinocchios_per_sample():
+    pytest.importorskip("example_robot_data")
+    from biped_pin import load_robot
+    from biped_pin.gait.engine import plan
+    from biped_pin.gait.record import floating_kinematics
+    from biped_pin.sim.plant import get_plant
+
+    talos = load_robot("talos_legs")
+    phases, _ = plan(talos, 1)
+    run = get_plant("constrained", talos.base).run(talos, phases, "ct", None, 1e-3)
+    run.q[7] = np.nan  # a diverged sample gives NaN rows in both
+    ref = floating_kinematics(talos, run, compiled=False)
+    out = floating_kinematics(talos, run, compiled=True)
+    for a, b in zip(ref[:3], out[:3]):
+        assert np.array_equal(np.isnan(a), np.isnan(b))
+        assert np.nanmax(np.abs(a - b)) <= TOL
+    assert out[3] == ref[3]

@@ -20,6 +20,7 @@ from biped_pin.gait.verdict import Criteria, friction_needed, judge
 from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, model_landmarks, physical_order
 from biped_pin.robot.interface import LEGS
 from biped_pin.robot.support import convex_hull, directional_margins, place, polygon_margin
+from biped_pin.sim import native
 from biped_pin.sim.plant import PlannedPhase, PlantRun, world_points
 
 Array = NDArray[np.float64]
@@ -47,14 +48,24 @@ def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[
     return com, soles, lms, list(LANDMARK_NAMES)
 
 
-def _floating_kinematics(biped, run: PlantRun) -> tuple[Array, Array, Array, list[str]]:
-    """CoM, soles and landmarks (soles and base) of a floating-base robot, world frame."""
+def floating_kinematics(biped, run: PlantRun, compiled: bool | None = None) -> tuple[Array, Array, Array, list[str]]:
+    """CoM, soles and landmarks (soles and base) of a floating-base robot, world frame.
+
+    ``compiled``: Pinocchio's calls per sample in the extension's loop (True), in Python
+    (False, the reference), or compiled when the extension is installed (None).
+    """
     n = run.time.size
     names = ["right_sole", "left_sole", "base"]
     m = biped.robot.model
     d = m.createData()
     ids = [m.getFrameId(biped.sole_frame(leg)) for leg in LEGS]
     com, soles, lms = np.empty((n, 3)), np.empty((n, 2, 4, 4)), np.empty((n, 3, 3))
+    if compiled or (compiled is None and native.extension() is not None):  # the same calls, one compiled loop
+        com, T = native.frame_kinematics(m, run.q, ids)
+        soles = T.reshape(n, 2, 4, 4)
+        lms = np.stack([soles[:, 0, :3, 3], soles[:, 1, :3, 3], run.q[:, :3]], axis=1)
+        lms[~np.all(np.isfinite(run.q), axis=1)] = np.nan
+        return com, soles, lms, names
     for k in range(n):
         if not np.all(np.isfinite(run.q[k])):
             com[k], soles[k], lms[k] = np.nan, np.nan, np.nan  # a diverged state has no pose
@@ -109,7 +120,7 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
     if biped.base == "welded":
         com, soles, lms, names = _welded_kinematics(biped, run)
     else:
-        com, soles, lms, names = _floating_kinematics(biped, run)
+        com, soles, lms, names = floating_kinematics(biped, run)
     idx = run.step_index
     phase = np.array([phases[i].phase for i in idx])
     state = np.array([phases[i].state for i in idx], dtype=np.int64)

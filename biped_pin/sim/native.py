@@ -176,3 +176,11 @@ def ground_reactions(links, q: Array, qd: Array, qdd: Array) -> tuple[Array, Arr
     """:func:`biped_pin.sim.reaction.ground_reaction` for every sample, compiled: (force, moment, zmp, lifted)."""
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     return extension().ground_reactions(dynamics(links), f(q), f(qd), f(qdd))
+
+
+def frame_kinematics(model, Q: Array, frames: list[int]) -> tuple[Array, Array]:
+    """The CoM (N, 3) [m] and the frames' world placements (N, F x 16, row-major 4 x 4)
+    over many configurations, by Pinocchio's centerOfMass and updateFramePlacement in
+    one compiled loop; NaN rows where a configuration is not finite.
+    """
+    return extension().frame_kinematics(dynamics(model), np.ascontiguousarray(Q, dtype=float), [int(f) for f in frames])

@@ -12,10 +12,13 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/eigen/dense.h>
+#include <nanobind/stl/vector.h>
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/center-of-mass.hpp>
+#include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/serialization.hpp>
 
 #include <cmath>
@@ -213,6 +216,39 @@ nb::tuple ground_reactions(Dynamics &links, In2 q_, In2 qd_, In2 qdd_) {
   return nb::make_tuple(F, M, Z, OutB(lifted, {n}, owner));
 }
 
+// The whole-body CoM [m] (n, 3) and the world placements of the given frames (n, F x 16,
+// each a row-major 4 x 4) over many configurations (any model, a floating base included):
+// biped_pin/gait/record.py's per-sample centerOfMass + updateFramePlacement, in one call.
+// A non-finite configuration gives NaN rows.
+nb::tuple frame_kinematics(Dynamics &dyn, In2 Q_, const std::vector<long> &frames) {
+  const long nq = dyn.model.nq;
+  const size_t n = Q_.shape(0), F = frames.size();
+  if (static_cast<long>(Q_.shape(1)) != nq) throw std::invalid_argument("Q: expected nq = " + std::to_string(nq) + " columns");
+  for (long f : frames)
+    if (f < 0 || f >= static_cast<long>(dyn.model.nframes)) throw std::invalid_argument("frame id out of range");
+  Out2 com = new_array(n, 3), T = new_array(n, 16 * F);
+  {
+    nb::gil_scoped_release release;
+    const double nan = std::nan("");
+    for (size_t k = 0; k < n; ++k) {
+      Eigen::Map<const Vec> q(Q_.data() + k * nq, nq);
+      if (!q.allFinite()) {
+        for (int i = 0; i < 3; ++i) com.data()[3 * k + i] = nan;
+        for (size_t i = 0; i < 16 * F; ++i) T.data()[16 * F * k + i] = nan;
+        continue;
+      }
+      const Eigen::Vector3d c = pinocchio::centerOfMass(dyn.model, dyn.data, q, true);
+      for (int i = 0; i < 3; ++i) com.data()[3 * k + i] = c[i];
+      for (size_t j = 0; j < F; ++j) {
+        const Eigen::Matrix4d M = pinocchio::updateFramePlacement(dyn.model, dyn.data, frames[j]).toHomogeneousMatrix();
+        for (int r = 0; r < 4; ++r)
+          for (int col = 0; col < 4; ++col) T.data()[16 * (F * k + j) + 4 * r + col] = M(r, col);
+      }
+    }
+  }
+  return nb::make_tuple(com, T);
+}
+
 }  // namespace
 
 NB_MODULE(_loop, m) {
@@ -224,5 +260,7 @@ NB_MODULE(_loop, m) {
   m.def("simulate_welded", &simulate_welded, "The welded plant's closed loop, RK4 with held voltages.");
   m.def("thesis_forward_dynamics", &thesis_forward_dynamics, nb::arg("q"), nb::arg("qd"), nb::arg("u"),
         nb::arg("params"), nb::arg("armature"), "qdd of the thesis robot in closed form (corrected section 2.5).");
+  m.def("frame_kinematics", &frame_kinematics, nb::arg("dynamics"), nb::arg("Q"), nb::arg("frames"),
+        "CoM and frame placements over many configurations.");
   m.def("ground_reactions", &ground_reactions, "The stance foot's ground wrench and ZMP per sample.");
 }
