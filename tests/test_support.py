@@ -92,3 +92,32 @@ def test_the_velocity_map_keeps_every_links_world_velocity(robot):
         v_after = (world(q2 + h * qd2, s2) - world(q2 - h * qd2, s2)) / (2 * h)
         assert np.abs(v_before).max() > 0.05  # the links do move
         np.testing.assert_allclose(v_after, v_before, atol=1e-7)
+
+
+def test_hull_margins_at_once_are_those_of_each_samples_hull():
+    """The batched margins against the hull of two placed soles equal convex_hull (Qhull)
+    with polygon_margin and directional_margins per sample, soles turned, shifted and
+    aligned (collinear edges) alike; a set on one line has no margin (NaN)."""
+    from biped_pin.robot.support import convex_hull, directional_margins, hull_margins, place, polygon_margin, rectangle
+
+    rng = np.random.default_rng(4)
+    sole = rectangle(0.2, 0.1)
+    sets, zmp = [], []
+    for k in range(300):
+        a = rng.uniform(-0.5, 0.5)
+        T1 = np.eye(4)
+        T1[:2, :2] = [[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]
+        T1[:2, 3] = 0.2 * rng.normal(size=2)
+        T2 = T1.copy() if k % 3 == 0 else np.eye(4)  # every third pair side by side, edges on one line
+        T2[:2, 3] = T1[:2, 3] + T1[:2, :2] @ [0.0 if k % 3 == 0 else 0.05 * rng.normal(), 0.2]
+        sets.append(np.vstack([place(sole, T1), place(sole, T2)]))
+        zmp.append(T1[:2, 3] + 0.2 * rng.normal(size=2))
+    V, Z = np.array(sets), np.array(zmp)
+    poly, sag, lat = hull_margins(V, Z)
+    for k in range(len(V)):
+        hull = convex_hull(V[k])
+        assert poly[k] == pytest.approx(polygon_margin(Z[k], hull), abs=1e-12)
+        s, la = directional_margins(Z[k], hull)
+        assert (sag[k], lat[k]) == pytest.approx((s, la), abs=1e-12)
+    line = np.array([[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0]]])
+    assert np.isnan(hull_margins(line, np.zeros((1, 2)))).all()

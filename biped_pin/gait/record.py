@@ -19,7 +19,7 @@ from biped_pin.gait.log import WalkLog
 from biped_pin.gait.verdict import Criteria, friction_needed, judge
 from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, model_landmarks, physical_order
 from biped_pin.robot.interface import LEGS
-from biped_pin.robot.support import convex_hull, directional_margins, place, polygon_margin
+from biped_pin.robot.support import directional_margins, hull_margins, polygon_margin
 from biped_pin.sim import native
 from biped_pin.sim.plant import PlannedPhase, PlantRun, world_points
 
@@ -103,10 +103,11 @@ def support_margins(biped, phase: NDArray[np.str_], zmp: Array, soles: Array, li
             p = np.einsum("ni,nij->nj", zmp[sel] - T[:, :3, 3], T[:, :3, :3])[:, :2]  # in the sole's frame
             out[0, sel] = polygon_margin(p, polys[leg])
             out[1, sel], out[2, sel] = directional_margins(p, polys[leg])
-    for k in np.flatnonzero(valid & touch.all(axis=1)):
-        hull = convex_hull(np.vstack([place(polys[leg], soles[k, j]) for j, leg in enumerate(LEGS)]))
-        out[0, k] = polygon_margin(zmp[k, :2], hull)
-        out[1, k], out[2, k] = directional_margins(zmp[k, :2], hull)
+    both = np.flatnonzero(valid & touch.all(axis=1))
+    if both.size:  # the hull of both soles, every such sample at once
+        corners = np.concatenate([np.einsum("kc,nrc->nkr", polys[leg], soles[both, j, :2, :2]) + soles[both, j, None, :2, 3]
+                                  for j, leg in enumerate(LEGS)], axis=1)
+        out[0, both], out[1, both], out[2, both] = hull_margins(corners, zmp[both, :2])
     return out[0], out[1], out[2]
 
 

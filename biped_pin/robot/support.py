@@ -74,6 +74,42 @@ def directional_margins(points: ArrayLike, polygon: ArrayLike) -> tuple[Array, A
     return d[..., along_x].min(axis=-1), d[..., ~along_x].min(axis=-1)
 
 
+def hull_margins(points: ArrayLike, zmp: ArrayLike) -> tuple[Array, Array, Array]:
+    """(polygon, sagittal, lateral) margins [m] of N points (N, 2) against the convex
+    hulls of N point sets (N, K, 2), all at once: :func:`polygon_margin` and
+    :func:`directional_margins` of each point against ``convex_hull`` of its set.
+
+    An edge of a planar hull is a pair of the set's points with every other point on
+    one side of their line; its outward normal points to the empty side. The pairs are
+    tested for all sets in one pass (K (K - 1) / 2 lines), so no hull is built per
+    sample. A set that spans no area (all points on one line) gives NaN.
+    """
+    V, Z = np.asarray(points, dtype=float), np.asarray(zmp, dtype=float)
+    if V.ndim != 3 or V.shape[2] != 2 or V.shape[1] < 3 or Z.shape != (V.shape[0], 2):
+        raise InvalidInput(f"points have shape {V.shape} and zmp {Z.shape}, expected (N, K >= 3, 2) and (N, 2) [m]")
+    i, j = np.triu_indices(V.shape[1], 1)
+    E = V[:, j] - V[:, i]  # (N, P, 2) the pairs' directions
+    length = np.linalg.norm(E, axis=-1)
+    normal = np.stack([E[..., 1], -E[..., 0]], axis=-1) / np.where(length > 0, length, np.inf)[..., None]
+    # Signed distances of every point of the set from each pair's line, along its normal.
+    d = np.einsum("npc,nqc->npq", normal, V) - np.einsum("npc,npc->np", normal, V[:, i])[..., None]
+    scale = max(1.0, float(np.abs(V).max())) if V.size else 1.0
+    tol = 1e-12 * scale
+    left, right = (d <= tol).all(axis=-1), (d >= -tol).all(axis=-1)  # all points on one side
+    edge = (length > tol) & (left | right)
+    outward = np.where(right[..., None], -normal, normal)  # toward the side with no points
+    dz = -(np.einsum("npc,nc->np", outward, Z) - np.einsum("npc,npc->np", outward, V[:, i]))
+    along_x = np.abs(outward[..., 0]) >= np.abs(outward[..., 1])
+    big = np.where(edge, dz, np.inf)
+    poly = big.min(axis=-1)
+    sag = np.where(along_x, big, np.inf).min(axis=-1)
+    lat = np.where(~along_x, big, np.inf).min(axis=-1)
+    flat = ~(edge & ~(left & right)).any(axis=-1)  # no pair with points strictly on one side: no area
+    for arr in (poly, sag, lat):
+        arr[flat] = np.nan
+    return poly, sag, lat
+
+
 def place(polygon: ArrayLike, placement: ArrayLike) -> Array:
     """A sole polygon (K, 2) in the sole frame mapped to the floor by the sole's
     world pose (4, 4): the corners' (x, y) in the world [m].
@@ -90,5 +126,5 @@ def to_sole_frame(points: ArrayLike, placement: ArrayLike) -> Array:
     return ((P - T[:3, 3]) @ T[:3, :3])[..., :2]
 
 
-__all__ = ["convex_hull", "directional_margins", "edge_normals", "place", "polygon_margin", "rectangle",
+__all__ = ["convex_hull", "directional_margins", "edge_normals", "hull_margins", "place", "polygon_margin", "rectangle",
            "to_sole_frame"]
