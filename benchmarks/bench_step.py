@@ -115,10 +115,12 @@ def main() -> None:
     rows.append(("walk(load_robot(), 4) end to end (plan, IK, sim, log), 10 s", te, 10.0))
     tep = median_time(lambda: walk(robot, 4, plant=WeldedPlant("python")), 3)
     rows.append(("the same walk, Python loop (engine='python')", tep, 10.0))
-    tc = None
+    tc = tcf = None
     if compiled:
+        tcf = median_time(lambda: ours(robot, jt, 5, "closed-form"), 5)
+        rows.append(("simulation loop alone, compiled, closed form: five 2 s steps", tcf, 10.0))
         tc = median_time(lambda: ours(robot, jt, 5, "compiled"), 5)
-        rows.append(("simulation loop alone, compiled: five 2 s steps (10 s)", tc, 10.0))
+        rows.append(("simulation loop alone, compiled, libpinocchio ABA: five 2 s steps", tc, 10.0))
     else:
         print("the biped-pin-native extension is not installed: no compiled rows (pip install ./native)")
     tp = median_time(lambda: ours(robot, jt, 5, "python"), 3)
@@ -140,10 +142,12 @@ def main() -> None:
               f"{(t / sim) / ref:6.3f} x {what})")
     if tm is not None:
         print(f"end to end / MuJoCo-from-Python, the same 10 s: {te / tm:.3f} (issue target 0.5)")
-        if tc is not None:
-            print(f"compiled simulation loop / MuJoCo-from-Python: {tc / tm:.3f} (issue target 0.25)")
-    if tc is not None:
-        print(f"Python loop / compiled loop: {tp / tc:.1f}x; end to end, Python / compiled: {tep / te:.1f}x")
+        if tc is not None and tcf is not None:
+            print(f"compiled simulation loop / MuJoCo-from-Python: closed form {tcf / tm:.3f}, ABA {tc / tm:.3f} "
+                  "(issue target 0.25)")
+    if tc is not None and tcf is not None:
+        print(f"Python loop / compiled loop: {tp / tcf:.1f}x (closed form), {tp / tc:.1f}x (ABA); "
+              f"end to end, Python / compiled: {tep / te:.1f}x")
 
 
 if __name__ == "__main__":

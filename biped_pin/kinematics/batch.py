@@ -87,6 +87,17 @@ def frame_placements(model: pin.Model, R: Array, p: Array, frames: list[int]) ->
     return out_R, out_p
 
 
+def frame_positions(model: pin.Model, R: Array, p: Array, frames: list[int]) -> Array:
+    """World positions (N, F, 3) of the given frame ids (:func:`frame_placements` without
+    the rotations).
+    """
+    out = np.empty((R.shape[0], len(frames), 3))
+    for k, fid in enumerate(frames):
+        f = model.frames[fid]
+        out[:, k] = p[:, f.parentJoint] + _times_vector(R[:, f.parentJoint], f.placement.translation)
+    return out
+
+
 def centre_of_mass(model: pin.Model, R: Array, p: Array) -> Array:
     """The whole-body centre of mass (N, 3) [m] from the joints' placements, the fixed
     base's own body included (Pinocchio's ``centerOfMass`` leaves it out).
@@ -96,7 +107,7 @@ def centre_of_mass(model: pin.Model, R: Array, p: Array) -> Array:
         inertia = model.inertias[j]
         if inertia.mass == 0.0:
             continue
-        acc += inertia.mass * (p[:, j] + R[:, j] @ inertia.lever)
+        acc += inertia.mass * (p[:, j] + _times_vector(R[:, j], inertia.lever))
         total += inertia.mass
     return acc / total
 

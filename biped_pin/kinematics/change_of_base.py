@@ -127,7 +127,7 @@ def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array
     (the stance sole): points (N, 10, 3) in the order of :data:`_MODEL_FRAMES` (stance
     leg first), the swing sole's rotation (N, 3, 3), and the whole-body CoM (N, 3) [m].
     """
-    from biped_pin.kinematics.batch import centre_of_mass, frame_placements, joint_placements
+    from biped_pin.kinematics.batch import centre_of_mass, frame_placements, frame_positions, joint_placements
 
     QQ = np.atleast_2d(np.asarray(Q, dtype=float))
     m = robot.model
@@ -135,11 +135,12 @@ def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array
     l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
     centre = np.array([0.0, l3, 0.0])
     R, p = joint_placements(m, QQ)  # all samples at once (batched products, kinematics/batch.py)
-    FR, Fp = frame_placements(m, R, p, ids + [m.getFrameId("swing_sole")])
-    pts = Fp[:, :10].copy()
+    pts = frame_positions(m, R, p, ids)
     k = _MODEL_FRAMES.index(None)
-    pts[:, k] = Fp[:, k] + FR[:, k] @ centre  # the pelvis centre, between the hips
-    rot = FR[:, 10]
+    FR, Fp = frame_placements(m, R, p, [ids[k], m.getFrameId("swing_sole")])
+    Rp = FR[:, 0]  # the pelvis centre, between the hips: R c + p written out (no BLAS)
+    pts[:, k] = Fp[:, 0] + Rp[:, :, 0] * centre[0] + Rp[:, :, 1] * centre[1] + Rp[:, :, 2] * centre[2]
+    rot = FR[:, 1]
     com = centre_of_mass(m, R, p)
     return pts, rot, com
 

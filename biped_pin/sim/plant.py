@@ -311,9 +311,10 @@ def world_points(points: Array, base_placement: Array, mirrored: NDArray[np.bool
     P = np.array(points, dtype=float)
     P[..., 1] *= np.where(mirrored, -1.0, 1.0).reshape((-1,) + (1,) * (P.ndim - 2))
     R, t = base_placement[:, :3, :3], base_placement[:, :3, 3]
-    if P.ndim == 2:
-        return np.einsum("nij,nj->ni", R, P) + t
-    return np.einsum("nij,nkj->nki", R, P) + t[:, None, :]
+    if P.ndim == 3:
+        R, t = R[:, None], t[:, None, :]
+    # R p + t written out: elementwise, in a fixed order (no BLAS, whose kernels differ by machine).
+    return P[..., 0:1] * R[..., :, 0] + P[..., 1:2] * R[..., :, 1] + P[..., 2:3] * R[..., :, 2] + t
 
 
 __all__ = ["CONTACT_PLANTS", "PLANTS", "ConstrainedPlant", "IdealPlant", "PlannedPhase", "Plant", "PlantRun",
