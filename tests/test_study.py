@@ -252,3 +252,25 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
     while _processes_with(space.name) and time.time() < deadline:
         time.sleep(0.2)
     assert _processes_with(space.name) == []
+
+
+def test_the_engine_parameter_runs_the_python_reference_with_the_same_rows():
+    import os
+
+    import numpy as np
+
+    from biped_pin.sim import native
+
+    if native.extension() is None:  # auto would be the Python loop too: nothing to compare
+        if os.environ.get("CI"):
+            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
+        pytest.skip("the biped-pin-native extension is not installed")
+
+    space = {"stride": [0.2, 0.3], "controller": ["ct", "pid"]}
+    py = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "engine": "python"})
+    auto = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "engine": "auto"})
+    assert list(py["verdict"]) == list(auto["verdict"])
+    for m in ("min_zmp_margin_m", "peak_torque_Nm", "energy_J", "rms_tracking_error_rad"):
+        assert np.allclose(auto[m], py[m], rtol=1e-12, atol=1e-12), m
+    with pytest.raises(InvalidParameter, match="engine = 'fast'"):
+        sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "engine": "fast"})

@@ -36,7 +36,7 @@ ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "t
               "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
               "thigh_length": ("thigh", "length")}
 CONTROL_KEYS = ("controller", "omega", "omega_i")
-RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner")
+RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner", "engine")
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
 """Every parameter a sample may set."""
 
@@ -66,6 +66,12 @@ def _check_value(name: str, value: Any) -> None:
 
         if value not in (*PLANTS, *CONTACT_PLANTS):
             raise InvalidParameter(f"parameter plant = {value!r}, expected one of {[*PLANTS, *CONTACT_PLANTS]}")
+        return
+    if name == "engine":
+        from biped_pin.sim.native import ENGINES
+
+        if value not in ENGINES:
+            raise InvalidParameter(f"parameter engine = {value!r}, expected one of {list(ENGINES)}")
         return
     if name == "judge":
         if value not in ("3d", "sagittal"):
@@ -191,11 +197,16 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
         law = thesis_controllers(robot, omega=float(sample.get("omega", OMEGA)),
                                  omega_i=float(sample.get("omega_i", OMEGA_I)))[sample["controller"]] \
             if robot.base == "welded" else sample["controller"]
+        plant = sample.get("plant")
+        if "engine" in sample and robot.base == "welded" and plant in (None, "welded"):
+            from biped_pin.sim.plant import WeldedPlant
+
+            plant = WeldedPlant(str(sample["engine"]))  # the welded plant's loop: compiled or the Python reference
         with np.errstate(all="ignore"):
             log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
                        poles=tuple(sample.get("poles", THESIS_POLES)),
                        observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
-                       plant=sample.get("plant"), criteria=Criteria(friction=float(sample.get("friction", 1.0)),
+                       plant=plant, criteria=Criteria(friction=float(sample.get("friction", 1.0)),
                                                                     plane=str(sample.get("judge", "3d"))),
                        planner=str(sample.get("planner", "thesis")))
         err = log.q - log.q_ref
