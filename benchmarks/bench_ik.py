@@ -56,6 +56,20 @@ def make_dls(robot):
     return solve
 
 
+def api_floor(cog, foot, torso_pitch=0.0, foot_pitch=0.0):
+    """What any scalar call behind solve_ik's Python API costs before the closed form: read and
+    check the numbers, build the IKSolution (no arithmetic of the IK itself)."""
+    import math
+
+    from biped_pin.kinematics.closed_form import WALKING, IKSolution
+
+    a, b, c = map(float, cog)
+    d, e = map(float, foot)
+    if not math.isfinite(a + b + c + d + e + float(torso_pitch) + float(foot_pitch)):
+        raise ValueError("non-finite")
+    return IKSolution(q=np.array([a, b, c, d, e, 0.0, 0.0]), branches=WALKING, reachable=np.bool_(True))
+
+
 def main() -> None:
     robot = load_robot()
     dls = make_dls(robot)
@@ -64,6 +78,7 @@ def main() -> None:
 
     n_scalar = 2000
     t_scalar = median_time(lambda: [solve_ik(cog[i], foot[i], phx[i], php[i]) for i in range(n_scalar)], 5) / n_scalar
+    t_floor = median_time(lambda: [api_floor(cog[i], foot[i], phx[i], php[i]) for i in range(n_scalar)], 5) / n_scalar
     t_batch = median_time(lambda: solve_ik(cog, foot, phx, php), 7)
     n_dls = 300
     iters = []
@@ -81,12 +96,14 @@ def main() -> None:
     print(f"machine: {platform.processor() or platform.machine()}, {platform.python_implementation()} "
           f"{platform.python_version()}, numpy {np.__version__}, pinocchio {pin.__version__}")
     print(f"closed-form IK, scalar call     : median {t_scalar * 1e6:9.2f} us per target")
+    print(f"the Python API's floor per call : median {t_floor * 1e6:9.2f} us (checks and the result object)")
     print(f"closed-form IK, batch of 1e5    : median {t_batch * 1e3:9.2f} ms ({t_batch / 1e5 * 1e9:.0f} ns per target)")
     print(f"Pinocchio DLS (CLIK) to {TOL:g}  : median {t_dls * 1e6:9.2f} us per target "
           f"({statistics.median(iters)} iterations median)")
     print(f"closed-form max task error {err:.1e} (DLS stops at {TOL:g})")
     print(f"ratio DLS / closed-form scalar  : {t_dls / t_scalar:8.1f} x")
     print(f"ratio DLS / closed-form batched : {t_dls / (t_batch / 1e5):8.1f} x")
+    print(f"ratio DLS / the API floor       : {t_dls / t_floor:8.1f} x (the most any scalar call could reach)")
 
 
 if __name__ == "__main__":

@@ -37,13 +37,19 @@ if [ "$(cat "$_native_stamp" 2>/dev/null)" != "$_native_key" ]; then
          && "$VENV/bin/python" -m pip install --disable-pip-version-check --no-build-isolation "$ROOT/native"; } \
          >"$_log" 2>&1; then
       echo "$_native_key" >"$_native_stamp"
-    else
+    elif [ "${NATIVE_REQUIRED:-0}" = 1 ]; then
       cat "$_log" >&2
       echo "building native/ failed (the output is above)" >&2
       rm -f "$_log"
       exit 1
+    else
+      tail -n 20 "$_log" >&2
+      echo "building native/ failed (the end of its output is above): the walks run the Python loop" >&2
     fi
     rm -f "$_log"
+  elif [ "${NATIVE_REQUIRED:-0}" = 1 ]; then
+    echo "no C++ compiler, and the tests need the compiled loop: install g++" >&2
+    exit 1
   else
     echo "no C++ compiler: the walks run the Python simulation loop (install g++ for the compiled one)" >&2
   fi
