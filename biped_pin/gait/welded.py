@@ -13,6 +13,7 @@ references are solved by the closed-form IK (2.8)-(2.38) with its rates.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -78,6 +79,19 @@ def _lipm_step(robot: BipedRobot, x0: float, x_target: float, duration: float, d
     return _SagittalPlan(t, r.com[:, 0], r.vel[:, 0], r.acc[:, 0])
 
 
+@functools.lru_cache(maxsize=64)
+def _design(pendulum: SpringFootPendulum, poles: tuple[float, ...], observer_poles: tuple[float, ...]):
+    return state_feedback_gains(pendulum, poles), observer_gains(pendulum, observer_poles)
+
+
+def _gains(pendulum: SpringFootPendulum, poles: tuple[float, ...], observer_poles: tuple[float, ...]):
+    """The pole placements (3.28) of a pendulum, designed once per (pendulum, poles): a sweep's
+    walks share them. Copies, so that no caller can change the cached gains.
+    """
+    k, ell = _design(pendulum, poles, observer_poles)
+    return k.copy(), ell.copy()
+
+
 def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt: float,
                 pendulum: SpringFootPendulum, poles: Sequence[float], observer_poles: Sequence[float],
                 planner: str = "thesis") -> list[PlannedPhase]:
@@ -97,7 +111,7 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
     if gait.ds_duration != 0:
         raise InvalidParameter(f"gait.ds_duration = {gait.ds_duration} s: the thesis robot's welded base changes "
                                "support instantaneously, expected 0")
-    k_fb, l_obs = state_feedback_gains(pendulum, poles), observer_gains(pendulum, observer_poles)
+    k_fb, l_obs = _gains(pendulum, tuple(poles), tuple(observer_poles))
     z_cg = float(task_position(robot.q0)[2])
     steps = [(st, *STEP_STATES[st]) for st in machine.sequence() if st in STEP_STATES]
     phases: list[PlannedPhase] = []

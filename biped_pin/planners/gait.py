@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 from biped_pin.checks import check_fields
 from biped_pin.errors import InvalidDesign, UnreachableStep
 from biped_pin.planners.cog_plan import CogPlan, steps_in
-from biped_pin.planners.trajectories import line, swing_height
+from biped_pin.planners.trajectories import quintic_blend, swing_height
 
 Array = NDArray[np.float64]
 
@@ -106,11 +106,17 @@ def step_references(gait: Gait, plan: CogPlan, foot_form: str = "apex_max") -> S
     if t.size != n + 1 or abs(t[-1] - gait.duration) > 1e-9:
         raise InvalidDesign(f"plan spans {t[-1]} s, the gait's single support lasts {gait.duration} s")
     T = gait.duration
-    y = line(t, T, gait.cog_y_start, gait.cog_y_end)
-    fx = line(t, T, gait.foot_start, gait.foot_start + gait.step_length)
+    w, wd, wdd = quintic_blend(t, T)  # one blend for every straight move, as line() would compute it
+
+    def move(start: float, end: float) -> tuple[Array, Array, Array]:
+        d = end - start
+        return start + d * w, d * wd, d * wdd
+
+    y = move(gait.cog_y_start, gait.cog_y_end)
+    fx = move(gait.foot_start, gait.foot_start + gait.step_length)
     fz = swing_height(t, T, gait.foot_z_start, gait.foot_z_end, gait.apex_height, foot_form)
-    phx = line(t, T, gait.torso_pitch_start, gait.torso_pitch_end)
-    php = line(t, T, gait.foot_pitch_start, gait.foot_pitch_end)
+    phx = move(gait.torso_pitch_start, gait.torso_pitch_end)
+    php = move(gait.foot_pitch_start, gait.foot_pitch_end)
     zero = np.zeros_like(t)
     reach = np.hypot(fx[0] - plan.x_cg, gait.hip_height - fz[0])
     worst = int(np.argmax(reach))
