@@ -21,18 +21,18 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(_loop NB_STATIC NOMINSIZE src/loop.cpp)
-target_link_libraries(_loop PRIVATE pinocchio::pinocchio)
+nanobind_add_module(welded NB_STATIC NOMINSIZE src/loop.cpp)
+target_link_libraries(welded PRIVATE pinocchio::pinocchio)
 # Every multiply and add rounded on its own, as numpy does: no fused multiply-add, so the
 # compiled loop and the Python reference perform the same floating-point operations.
-target_compile_options(_loop PRIVATE -ffp-contract=off)
-target_compile_definitions(_loop PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
+target_compile_options(welded PRIVATE -ffp-contract=off)
+target_compile_definitions(welded PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
 # At run time libpinocchio is the one `import pinocchio` loaded, found by its soname;
 # the rpath points at the wheel's prefix next to this package for a direct import.
-set_target_properties(_loop PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
-install(TARGETS _loop LIBRARY DESTINATION biped_pin_native)
+set_target_properties(welded PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS welded LIBRARY DESTINATION biped_pin_native)
 
 # The CoG plan: pure numerics, no Pinocchio (biped_pin.planners imports it).
-nanobind_add_module(_plan NB_STATIC NOMINSIZE src/plan.cpp)
-target_compile_options(_plan PRIVATE -ffp-contract=off)
-install(TARGETS _plan LIBRARY DESTINATION biped_pin_native)
+nanobind_add_module(cogplan NB_STATIC NOMINSIZE src/plan.cpp)
+target_compile_options(cogplan PRIVATE -ffp-contract=off)
+install(TARGETS cogplan LIBRARY DESTINATION biped_pin_native)

@@ -75,10 +75,10 @@ def _rk4(f, x: Array, u: float, dt: float) -> Array:
 def _compiled_plan():
     """The extension's plan module (pure numerics, like this package), or None."""
     try:
-        from biped_pin_native import _plan
+        from biped_pin_native import cogplan
     except ImportError:
         return None
-    return _plan
+    return cogplan
 
 
 def steps_in(duration: float, dt: float) -> int:

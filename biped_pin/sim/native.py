@@ -35,10 +35,10 @@ def extension():
     import pinocchio as pin  # first: the extension links to the libpinocchio this loads
 
     try:
-        from biped_pin_native import _loop
+        from biped_pin_native import welded
     except ImportError:
         return None
-    return _loop if _loop.PIN_VERSION == pin.__version__ else None
+    return welded if welded.PIN_VERSION == pin.__version__ else None
 
 
 def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str | None:

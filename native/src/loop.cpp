@@ -251,7 +251,7 @@ nb::tuple frame_kinematics(Dynamics &dyn, In2 Q_, const std::vector<long> &frame
 
 }  // namespace
 
-NB_MODULE(_loop, m) {
+NB_MODULE(welded, m) {
   m.doc() = "biped-pin's compiled welded-plant loop on libpinocchio";
   m.attr("PIN_VERSION") = BIPED_PIN_PIN_VERSION;
   nb::class_<Dynamics>(m, "Dynamics")

@@ -60,7 +60,7 @@ nb::tuple zoh_plan(In2 phi, In1 gamma, In1 k, double kt, In1 z0, size_t n, doubl
 
 }  // namespace
 
-NB_MODULE(_plan, m) {
+NB_MODULE(cogplan, m) {
   m.doc() = "biped-pin's compiled CoG plan (no Pinocchio)";
   m.def("zoh_plan", &zoh_plan, nb::arg("phi"), nb::arg("gamma"), nb::arg("k"), nb::arg("kt"), nb::arg("z0"),
         nb::arg("n"), nb::arg("u_max"), "The pendulum-and-observer plan, ZOH, bounded input.");
