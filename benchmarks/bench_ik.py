@@ -63,8 +63,8 @@ def api_floor(cog, foot, torso_pitch=0.0, foot_pitch=0.0):
 
     from biped_pin.kinematics.closed_form import WALKING, IKSolution
 
-    a, b, c = map(float, cog)
-    d, e = map(float, foot)
+    a, b, c = map(float, cog.tolist() if isinstance(cog, np.ndarray) else cog)  # as solve_ik reads them
+    d, e = map(float, foot.tolist() if isinstance(foot, np.ndarray) else foot)
     if not math.isfinite(a + b + c + d + e + float(torso_pitch) + float(foot_pitch)):
         raise ValueError("non-finite")
     return IKSolution(q=np.array([a, b, c, d, e, 0.0, 0.0]), branches=WALKING, reachable=np.bool_(True))
