@@ -36,10 +36,11 @@ def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[
     pts[ok], rot[ok], com_m[ok] = model_landmarks(robot, run.q[ok])  # a diverged state has no pose
     lms = physical_order(world_points(pts, run.base_placement, run.mirrored), run.mirrored)
     com = world_points(com_m, run.base_placement, run.mirrored)
-    M = np.diag([1.0, -1.0, 1.0])
-    rot_w = np.where(run.mirrored[:, None, None], M @ rot @ M, rot)
+    flip = np.outer([1.0, -1.0, 1.0], [1.0, -1.0, 1.0])  # M R M with M = diag(1, -1, 1): signs only
+    rot_w = np.where(run.mirrored[:, None, None], rot * flip, rot)
     swing = np.repeat(np.eye(4)[None], n, axis=0)
-    swing[:, :3, :3] = run.base_placement[:, :3, :3] @ rot_w
+    B = run.base_placement[:, :3, :3]  # B @ rot_w written out: no BLAS, whose kernels round differently by machine
+    swing[:, :3, :3] = B[:, :, 0:1] * rot_w[:, 0:1, :] + B[:, :, 1:2] * rot_w[:, 1:2, :] + B[:, :, 2:3] * rot_w[:, 2:3, :]
     swing[:, :3, 3] = world_points(pts[:, 9], run.base_placement, run.mirrored)
     soles = np.empty((n, 2, 4, 4))
     near = np.where(run.mirrored, 1, 0)
