@@ -48,38 +48,32 @@ METRICS = ("completed", "verdict", "verdict_time_s", "reason", "min_zmp_margin_m
 """Every metric a row holds (``metrics=`` picks a subset)."""
 
 
-def _check_value(name: str, value: Any) -> None:
+def _choices(name: str) -> list[str] | None:
+    """The values a named-choice parameter takes (None: not such a parameter)."""
     if name == "robot":
         from biped_pin.robot.registry import REGISTRY
 
-        if value not in REGISTRY:
-            raise InvalidParameter(f"parameter robot = {value!r}, expected one of {sorted(REGISTRY)}")
-        return
+        return sorted(REGISTRY)
     if name == "planner":
         from biped_pin.gait.floating import PLANNERS
 
-        if value not in PLANNERS:
-            raise InvalidParameter(f"parameter planner = {value!r}, expected one of {list(PLANNERS)}")
-        return
+        return list(PLANNERS)
     if name == "plant":
         from biped_pin.sim.plant import CONTACT_PLANTS, PLANTS
 
-        if value not in (*PLANTS, *CONTACT_PLANTS):
-            raise InvalidParameter(f"parameter plant = {value!r}, expected one of {[*PLANTS, *CONTACT_PLANTS]}")
-        return
+        return [*PLANTS, *CONTACT_PLANTS]
     if name == "engine":
         from biped_pin.sim.native import ENGINES
 
-        if value not in ENGINES:
-            raise InvalidParameter(f"parameter engine = {value!r}, expected one of {list(ENGINES)}")
-        return
-    if name == "judge":
-        if value not in ("3d", "sagittal"):
-            raise InvalidParameter(f"parameter judge = {value!r}, expected '3d' or 'sagittal'")
-        return
-    if name == "controller":
-        if value not in ("ct", "pd", "pdg", "pid"):
-            raise InvalidParameter(f"parameter controller = {value!r}, expected one of 'ct', 'pd', 'pdg', 'pid'")
+        return list(ENGINES)
+    return {"judge": ["3d", "sagittal"], "controller": ["ct", "pd", "pdg", "pid"]}.get(name)
+
+
+def _check_value(name: str, value: Any) -> None:
+    choices = _choices(name)
+    if choices is not None:
+        if value not in choices:
+            raise InvalidParameter(f"parameter {name} = {value!r}, expected one of {choices}")
         return
     if name in ("poles", "observer_poles"):
         if not (isinstance(value, (list, tuple)) and len(value) == 4 and all(isinstance(v, (int, float)) for v in value)):
