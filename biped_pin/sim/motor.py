@@ -146,10 +146,18 @@ class MotorBank:
         The result is not clipped (see :meth:`clip`).
         """
         tauv, qdv = np.asarray(tau, dtype=float), np.asarray(qd, dtype=float)
-        em = tauv + self.r**2 * self.fm * qdv
+        friction, per_torque, back_emf = self.inverse_coefficients()
+        em = tauv + friction * qdv
         if qdd is not None:
             em = em + self.armature * np.asarray(qdd, dtype=float)
-        return self.Ra / (self.r * self.Ka) * em + self.Kb * self.r * qdv
+        return per_torque * em + back_emf * qdv
+
+    def inverse_coefficients(self) -> tuple[Array, Array, Array]:
+        """(r^2 fm [N m s/rad], Ra / (r Ka) [V/(N m)], Kb r [V s/rad]) of :meth:`voltage`:
+        V = Ra / (r Ka) (tau + r^2 fm qd + r^2 Jm qdd) + Kb r qd, (4.10) solved for V.
+        The compiled loop (biped_pin.sim.native) takes them from here.
+        """
+        return self.r**2 * self.fm, self.Ra / (self.r * self.Ka), self.Kb * self.r
 
 
 class IdealActuators(MotorBank):

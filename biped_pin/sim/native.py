@@ -57,9 +57,10 @@ def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str
     return None
 
 
-def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled: bool, robot=None) -> str:
-    """The loop to run, ``"closed-form"``, ``"compiled"`` or ``"python"``: ``engine``
-    checked against what applies.
+def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled: bool,
+            robot=None) -> tuple[str, Array | None]:
+    """The loop to run, ``"closed-form"``, ``"compiled"`` or ``"python"``, with the closed
+    form's parameters for the first (else None): ``engine`` checked against what applies.
 
     Raises:
         InvalidParameter: an unknown engine, or a compiled one where it cannot run, saying why.
@@ -67,19 +68,19 @@ def resolve(engine: str, controller, bank, integrator: str, hold: bool, sampled:
     if engine not in ENGINES:
         raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES}")
     if engine == "python":
-        return "python"
+        return "python", None
     reason = why_not(controller, bank, integrator, hold, sampled)
     if reason is not None:
         if engine != "auto":
             raise InvalidParameter(f"engine = {engine!r}: {reason}")
-        return "python"
+        return "python", None
     if engine == "compiled":
-        return "compiled"
+        return "compiled", None
     params = closed_form_parameters(robot)
     if params is None and engine == "closed-form":
         raise InvalidParameter("engine = 'closed-form': the robot is not the thesis robot its parameters describe "
                                "(its model differs from the closed form of section 2.5)")
-    return "closed-form" if params is not None else "compiled"
+    return ("closed-form" if params is not None else "compiled"), params
 
 
 def closed_form_parameters(robot) -> Array | None:
@@ -136,13 +137,14 @@ def dynamics(model):
     return dyn
 
 
-def run_loop(links, controller, bank, damping: Array, t: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array,
+def run_loop(links, controller, bank, drag: Array, t: Array, q_ref: Array, qd_ref: Array, qdd_ref: Array,
              q0: Array, qd0: Array, params: Array | None = None) -> tuple[Array, Array, Array, Array]:
     """The closed loop of :func:`biped_pin.sim.welded.simulate` compiled: (q, qd, qdd, V), each (N, nv).
 
     ``links`` is the robot's model without motors; the extension adds the motors' armature
-    as :meth:`~biped_pin.sim.motor.MotorBank.with_armature` does. The coefficients are
-    computed here exactly as :class:`~biped_pin.sim.motor.MotorBank` computes them per tick.
+    as :meth:`~biped_pin.sim.motor.MotorBank.with_armature` does. ``drag``: the viscous
+    coefficient of (4.14) the Python loop uses (back-EMF, motor and joint friction) [N m s/rad];
+    the motor inverse's coefficients come from :meth:`~biped_pin.sim.motor.MotorBank.inverse_coefficients`.
     ``params`` (from :func:`closed_form_parameters`): the plant's dynamics in closed form
     instead of ABA.
     """
@@ -157,11 +159,8 @@ def run_loop(links, controller, bank, damping: Array, t: Array, q_ref: Array, qd
     ki = getattr(controller, "ki", zeros)
     law_damping = getattr(controller, "damping", zeros)
     ideal = isinstance(bank, IdealActuators)
-    gV, gE = bank.linear_coefficients()
-    drag = gE + (bank.r**2 * bank.fm + damping)
-    rf = bank.r**2 * bank.fm
-    inv = bank.Ra / (bank.r * bank.Ka)
-    kbr = bank.Kb * bank.r
+    gV, _ = bank.linear_coefficients()
+    rf, inv, kbr = bank.inverse_coefficients()
     limited = bool(np.isfinite(bank.v_max).any())
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     one = np.ones(nv)

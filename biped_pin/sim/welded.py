@@ -254,13 +254,12 @@ def simulate(
     gf, gm, zmp = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 2))
     lifted = np.zeros(n, dtype=bool)
 
-    loop = native.resolve(engine, controller, bank, integrator, hold, ref_fn is None, robot)
+    loop, params = native.resolve(engine, controller, bank, integrator, hold, ref_fn is None, robot)
     compiled = loop != "python"
     if compiled:
         assert isinstance(reference, JointTrajectory)
-        params = native.closed_form_parameters(robot) if loop == "closed-form" else None
         out["q"], out["qd"], out["qdd"], out["voltage"] = native.run_loop(
-            links, controller, bank, D, t, reference.q, reference.qd, reference.qdd, q, qd, params)
+            links, controller, bank, drag, t, reference.q, reference.qd, reference.qdd, q, qd, params)
         out["q_d"], out["qd_d"], out["qdd_d"] = reference.q.copy(), reference.qd.copy(), reference.qdd.copy()
 
     for k in range(0 if compiled else n):
