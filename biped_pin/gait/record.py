@@ -58,15 +58,15 @@ def floating_kinematics(biped, run: PlantRun, compiled: bool | None = None) -> t
     n = run.time.size
     names = ["right_sole", "left_sole", "base"]
     m = biped.robot.model
-    d = m.createData()
     ids = [m.getFrameId(biped.sole_frame(leg)) for leg in LEGS]
-    com, soles, lms = np.empty((n, 3)), np.empty((n, 2, 4, 4)), np.empty((n, 3, 3))
     if compiled or (compiled is None and native.extension() is not None):  # the same calls, one compiled loop
         com, T = native.frame_kinematics(m, run.q, ids)
         soles = T.reshape(n, 2, 4, 4)
         lms = np.stack([soles[:, 0, :3, 3], soles[:, 1, :3, 3], run.q[:, :3]], axis=1)
         lms[~np.all(np.isfinite(run.q), axis=1)] = np.nan
         return com, soles, lms, names
+    d = m.createData()
+    com, soles, lms = np.empty((n, 3)), np.empty((n, 2, 4, 4)), np.empty((n, 3, 3))
     for k in range(n):
         if not np.all(np.isfinite(run.q[k])):
             com[k], soles[k], lms[k] = np.nan, np.nan, np.nan  # a diverged state has no pose
