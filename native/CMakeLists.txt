@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(biped_pin_native LANGUAGES CXX)
+project(biped_pin_native LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -36,3 +36,30 @@ install(TARGETS welded LIBRARY DESTINATION biped_pin_native)
 nanobind_add_module(cogplan NB_STATIC NOMINSIZE src/plan.cpp)
 target_compile_options(cogplan PRIVATE -ffp-contract=off)
 install(TARGETS cogplan LIBRARY DESTINATION biped_pin_native)
+
+# The constrained plant. Its double-support split is the QP the Python reference solves
+# with DAQP through qpsolvers; here the same DAQP release, built from its sources on PyPI.
+include(FetchContent)
+set(BIPED_PIN_DAQP_VERSION "0.11.0")
+FetchContent_Declare(daqp
+  URL "https://files.pythonhosted.org/packages/c2/5d/6ae925a74c02e68a1356a49261dc42af98fa1cda75c16428e49cb7b1f0f9/daqp-0.11.0.tar.gz"
+  URL_HASH SHA256=2f27baf18d2acca14186498e651b34e0bed455627e777d3fd8ba655e7e40f920
+  DOWNLOAD_EXTRACT_TIMESTAMP TRUE)
+FetchContent_GetProperties(daqp)
+if(NOT daqp_POPULATED)
+  FetchContent_Populate(daqp)  # sources only: the sdist's own build is the Python one
+endif()
+file(GLOB DAQP_SOURCES "${daqp_SOURCE_DIR}/csrc/src/*.c")
+add_library(daqp_c STATIC ${DAQP_SOURCES})
+target_include_directories(daqp_c PUBLIC "${daqp_SOURCE_DIR}/csrc/include")
+# The flags of the daqp wheel's own build (its setup.py).
+target_compile_options(daqp_c PRIVATE -O3 -fassociative-math -fno-signed-zeros -fno-trapping-math)
+set_target_properties(daqp_c PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+
+nanobind_add_module(constrained NB_STATIC NOMINSIZE src/constrained.cpp)
+target_link_libraries(constrained PRIVATE pinocchio::pinocchio daqp_c)
+target_compile_options(constrained PRIVATE -ffp-contract=off)
+target_compile_definitions(constrained PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}"
+                           BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
+set_target_properties(constrained PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS constrained LIBRARY DESTINATION biped_pin_native)

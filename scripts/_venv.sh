@@ -17,10 +17,10 @@ fi
 rm -f "$_log"
 "$VENV/bin/python" -c "import biped_pin" >/dev/null
 
-# The compiled simulation loop (native/: C++ on the pin wheel's libpinocchio, about
-# 2.5 minutes to build). It is built against the pin installed above (no build
-# isolation, so the two are the same), and rebuilt only when its sources or that
-# pin change. Without a C++ compiler the walks run the Python loop.
+# The compiled simulation loops (native/: C++ on the pin wheel's libpinocchio, and DAQP
+# from its sources on PyPI; about 3 minutes to build). They are built against the pin
+# installed above (no build isolation, so the two are the same), and rebuilt only when
+# their sources or that pin change. Without a C++ compiler the walks run the Python loop.
 _native_stamp="$VENV/.biped-pin-native.stamp"
 _native_key="$(cat "$ROOT"/native/pyproject.toml "$ROOT"/native/CMakeLists.txt "$ROOT"/native/src/* \
   "$ROOT"/native/biped_pin_native/* | sha256sum | cut -d' ' -f1) $("$VENV/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')"
@@ -30,7 +30,7 @@ if [ "$(cat "$_native_stamp" 2>/dev/null)" != "$_native_key" ]; then
     (apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq g++) >/dev/null
   fi
   if command -v c++ >/dev/null; then
-    echo "building the compiled simulation loop (native/, about 2.5 minutes)" >&2
+    echo "building the compiled simulation loops (native/, about 3 minutes)" >&2
     _log="$(mktemp)"
     if { "$VENV/bin/python" -m pip install --disable-pip-version-check "scikit-build-core>=0.10" "nanobind>=2.4" \
            "cmake>=3.18" ninja cmeel cmeel-eigen cmeel-urdfdom-headers \

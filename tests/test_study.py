@@ -274,3 +274,26 @@ def test_the_engine_parameter_runs_the_python_reference_with_the_same_rows():
         assert np.allclose(auto[m], py[m], rtol=1e-12, atol=1e-12), m
     with pytest.raises(InvalidParameter, match="engine = 'fast'"):
         sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "engine": "fast"})
+
+
+def test_a_floating_robots_sweep_runs_the_engine_it_is_given():
+    """The engine parameter reaches the constrained plant: the compiled and the Python
+    loops give the same rows; the thesis robot's closed form is refused, row by row."""
+    import os
+
+    import numpy as np
+
+    pytest.importorskip("example_robot_data")
+    from biped_pin.sim import native_constrained
+
+    if native_constrained.extension() is None:
+        if os.environ.get("CI"):
+            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
+        pytest.skip("the biped-pin-native extension is not installed")
+    space = {"robot": ["talos_legs"], "engine": ["python", "compiled", "closed-form"]}
+    rows = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1}).set_index("engine")
+    assert rows.loc["python", "verdict"] == rows.loc["compiled", "verdict"] == "walks"
+    for m in ("min_zmp_margin_m", "peak_torque_Nm", "rms_tracking_error_rad", "distance_m"):
+        assert np.isclose(rows.loc["compiled", m], rows.loc["python", m], rtol=1e-12, atol=1e-12), m
+    assert rows.loc["closed-form", "verdict"] == "refused"
+    assert "closed-form" in rows.loc["closed-form", "reason"]

@@ -74,3 +74,23 @@ def test_a_lateral_shift_moves_load_between_the_feet_before_it_moves_a_cop():
     assert np.abs(cop_y(plain)).max() > 0.02  # moments do most of the shift
     assert weighed[2] == pytest.approx(W * 0.17 / 0.24, abs=0.01 * W)
     assert np.abs(cop_y(weighed)).max() < 0.001
+
+
+def test_the_split_is_determined_to_rounding():
+    """A relative change of 1e-15 in the contact Jacobian (a different summation order,
+    another BLAS) moves the split by rounding only. A least-squares objective with
+    eps-regularised internal forces has a Hessian of condition ~1/eps and moves
+    the split's internal forces some 1e6 times more."""
+    from biped_pin.sim.wrench_qp import regularisation_weights
+
+    A = two_feet(np.array([0.02, 0.12, 0.0]), np.array([-0.03, -0.12, 0.0]))
+    W = 400.0
+    b = np.array([5.0, -3.0, W, 0.02 * W, -0.01 * W, 0.4])
+    G, h = sole_constraints([SOLE, SOLE], mu=0.8, n_act=0)
+    w = regularisation_weights(0, 2)
+    x = split(A, b, G, h, w)
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        Ap = A * (1.0 + 1e-15 * rng.standard_normal(A.shape))
+        xp = split(Ap, b, G, h, w)
+        assert np.abs(xp - x).max() <= 1e-11 * np.abs(x).max()

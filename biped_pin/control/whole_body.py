@@ -24,7 +24,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter
-from biped_pin.sim.wrench_qp import regularisation_weights, sole_constraints, split
+from biped_pin.sim.wrench_qp import closest_split, exact_split, regularisation_weights, sole_constraints
 
 Array = NDArray[np.float64]
 COP_MARGIN = 0.01  # [m] how far inside its sole's edges the double-support split keeps each CoP
@@ -94,6 +94,7 @@ class ContactConsistentCT:
             extent.append((x0 + mx, x1 - mx, y0 + my, y1 - my))
         self.G_ds, self.h_ds = sole_constraints(extent, friction, self.n_act)
         self.w_ds = regularisation_weights(self.n_act, 2)
+        self.fallbacks = 0  # double-support ticks where no split met the constraints (the closest was taken)
 
     def desired_acceleration(self, q: Array, v: Array, q_ref: Array, v_ref: Array, a_ref: Array) -> Array:
         """a* of the error dynamics [rad/s^2 or m/s^2] (nv,)."""
@@ -107,8 +108,13 @@ class ContactConsistentCT:
         pin.computeAllTerms(m, d, q, v)
         J = np.vstack([pin.getFrameJacobian(m, d, self.fid[s], pin.ReferenceFrame.LOCAL) for s in sides])
         Aw, bw = np.hstack([self.S_T, J.T]), d.M @ a_star + d.nle
-        x = split(Aw, bw, self.G_ds, self.h_ds, self.w_ds) if self.wrench == "qp" and len(sides) == 2 else None
-        if x is None:  # single support (a unique split), or no split meets the constraints
+        x = None
+        if self.wrench == "qp" and len(sides) == 2:
+            x = exact_split(Aw, bw, self.G_ds, self.h_ds, self.w_ds)
+            if x is None:  # no wrench inside the constraints realises a*: the closest that does not break them
+                self.fallbacks += 1
+                x = closest_split(Aw, bw, self.G_ds, self.h_ds, self.w_ds)
+        if x is None:  # single support (a unique split), or DAQP failed
             x = np.linalg.lstsq(Aw, bw, rcond=None)[0]
         return x[:self.n_act]
 

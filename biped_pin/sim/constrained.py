@@ -45,6 +45,9 @@ class ConstrainedRun:
         sole_cop: each sole's centre of pressure on the floor, world [m] (N, 2, 3); NaN off contact.
         zmp: ZMP of the contact wrenches on the floor [m] (N, 2).
         error: max |q - q_ref| over the joints and the base [rad or m] (N,).
+        split_fallbacks: double-support ticks where no sole wrenches inside the friction
+            pyramids and the soles realised the law's acceleration, so the law took the
+            closest split (:mod:`biped_pin.sim.wrench_qp`).
     """
 
     time: Array
@@ -58,12 +61,14 @@ class ConstrainedRun:
     sole_cop: Array
     zmp: Array
     error: Array
+    split_fallbacks: int = 0
 
 
 def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, plan_a: Array,
                    plan_sides: Sequence[tuple[str, ...]], kp: float = 400.0, kv: float = 40.0, dt: float = 1e-3,
                    rotors: bool = True, baumgarte: tuple[float, float] = (100.0, 20.0),
-                   armature: Array | None = None, wrench: str = "qp", friction: float = 1.0) -> ConstrainedRun:
+                   armature: Array | None = None, wrench: str = "qp", friction: float = 1.0,
+                   engine: str = "auto") -> ConstrainedRun:
     """Track a planned motion in closed loop.
 
     Args:
@@ -84,7 +89,13 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
             (unilateral, inside the friction pyramid and with the CoP in each sole,
             :mod:`biped_pin.sim.wrench_qp`) or ``"lstsq"`` (minimum norm).
         friction: The floor's friction coefficient for the QP's pyramid.
+        engine: ``"python"`` (this module's loop, the reference), ``"compiled"`` (the
+            same loop in the biped-pin-native extension,
+            :mod:`biped_pin.sim.native_constrained`) or ``"auto"`` (compiled where installed).
     """
+    from biped_pin.sim import native_constrained
+
+    loop = native_constrained.resolve(engine)
     if not b.spec.floating:
         raise InvalidParameter(f"{b.spec.name}: simulate_biped is for floating-base bipeds")
     m = b.robot.model.copy()
@@ -102,8 +113,8 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
         raise InvalidParameter(f"dt = {dt} s must divide the plan's sample period {step} s")
     fid = {"right": m.getFrameId(b.spec.right_sole), "left": m.getFrameId(b.spec.left_sole)}
     law = ContactConsistentCT(b, m, kp, kv, wrench, friction)
-    n_act, S_T = law.n_act, law.S_T
-    prox = pin.ProximalSettings(1e-12, 1e-10, 10)
+    prox_args = (1e-12, 1e-10, 10)  # constraintDynamics' (accuracy, mu, max_iter)
+    prox = pin.ProximalSettings(*prox_args)
 
     plan = PlanReference(m, plan_time, plan_q, plan_v, plan_a)
 
@@ -126,11 +137,33 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
 
     times = np.arange(plan_time[0], plan_time[-1] - dt / 2, dt)
     N = times.size
+    if loop == "compiled":
+        N_run, fallbacks, out = native_constrained.run(m, times, plan_time, plan_q, plan_v, plan_a, plan_sides,
+                                               (fid["right"], fid["left"]), kp, kv, dt, baumgarte, prox_args, law)
+        out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err = out
+    else:
+        N_run, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err = _python_loop(
+            m, d, times, plan, plan_sides, law, constraints, fid, prox, dt)
+        fallbacks = law.fallbacks
+    n = max(N_run, 2) if N_run < N else N
+    cut = [x[:n] for x in (times, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)]
+    if N_run < 2:  # diverged at once: keep two samples, the second one marked non-finite
+        for x in cut[1:]:
+            x[N_run:] = np.nan
+    time, q, v, a, q_ref, tau, force, sole_force, sole_cop, zmp, error = cut
+    return ConstrainedRun(time, q, v, a, q_ref, tau, force, sole_force, sole_cop, zmp, error, int(fallbacks))
+
+
+def _python_loop(m, d, times: Array, plan: PlanReference, plan_sides, law: ContactConsistentCT, constraints, fid,
+                 prox, dt: float) -> tuple:
+    """The reference loop: semi-implicit Euler on constraintDynamics under the law."""
+    S_T, n_act = law.S_T, law.n_act
+    N = times.size
     out_q, out_r = np.empty((N, m.nq)), np.empty((N, m.nq))
     out_tau, out_f, out_zmp = np.empty((N, n_act)), np.empty((N, 3)), np.empty((N, 2))
     out_v, out_a, err = np.empty((N, m.nv)), np.empty((N, m.nv)), np.empty(N)
     out_soles, out_cop = np.zeros((N, 2, 3)), np.full((N, 2, 3), np.nan)
-    q, v = plan_q[0].copy(), np.zeros(m.nv)
+    q, v = plan.q[0].copy(), np.zeros(m.nv)
     active: tuple[str, ...] | None = None
     models = datas = None
     N_run = N
@@ -162,9 +195,4 @@ def simulate_biped(b: Biped, plan_time: Array, plan_q: Array, plan_v: Array, pla
         err[k] = float(np.abs(pin.difference(m, q, qr)).max())
         v = v + dt * a
         q = pin.integrate(m, q, v * dt)
-    n = max(N_run, 2) if N_run < N else N
-    cut = [x[:n] for x in (times, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err)]
-    if N_run < 2:  # diverged at once: keep two samples, the second one marked non-finite
-        for x in cut[1:]:
-            x[N_run:] = np.nan
-    return ConstrainedRun(*cut)
+    return N_run, out_q, out_v, out_a, out_r, out_tau, out_f, out_soles, out_cop, out_zmp, err

@@ -167,15 +167,22 @@ class ConstrainedPlant:
         baumgarte: (Kp, Kd) of the contact drift correction [1/s^2, 1/s].
         wrench: The double-support split: ``"qp"`` (feasible wrenches) or ``"lstsq"``.
         friction: The floor's friction coefficient (the QP's pyramid).
+        engine: ``"auto"``, ``"compiled"`` or ``"python"``
+            (:func:`biped_pin.sim.constrained.simulate_biped`).
     """
 
     name = "constrained"
     bases = ("floating",)
 
     def __init__(self, kp: float = 400.0, kv: float = 40.0, rotors: bool = True,
-                 baumgarte: tuple[float, float] = (100.0, 20.0), wrench: str = "qp", friction: float = 1.0):
+                 baumgarte: tuple[float, float] = (100.0, 20.0), wrench: str = "qp", friction: float = 1.0,
+                 engine: str = "auto"):
+        from biped_pin.sim.native_constrained import ENGINES
+
+        if engine not in ENGINES:
+            raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES} for the constrained plant")
         self.kp, self.kv, self.rotors, self.baumgarte = kp, kv, rotors, baumgarte
-        self.wrench, self.friction = wrench, friction
+        self.wrench, self.friction, self.engine = wrench, friction, engine
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
@@ -195,7 +202,7 @@ class ConstrainedPlant:
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
         sim = simulate_biped(biped, plan_time, plan_q, plan_v, plan_a, [sides[i] for i in which], kp=self.kp,
                              kv=self.kv, dt=dt, rotors=self.rotors, baumgarte=self.baumgarte, wrench=self.wrench,
-                             friction=self.friction)
+                             friction=self.friction, engine=self.engine)
         step = float(plan_time[1] - plan_time[0])
         idx = np.minimum(((sim.time - plan_time[0]) / step + 1e-9).astype(int), plan_time.size - 1)
         n = sim.time.size

@@ -9,13 +9,24 @@ In single support the split is unique. In double support it is not, and the
 minimum-norm least-squares answer may ask a sole to pull, to rub harder than
 friction allows, or to press outside itself. Here the split is the QP
 
-    min ||S^T tau + J^T lambda - (M a* + h)||^2 + eps ||W (tau, lambda)||^2
+    min ||W^(1/2) (tau, lambda)||^2   subject to   S^T tau + J^T lambda = M a* + h
 
-subject to, for each sole (its wrench (f, m) in its own frame, LOCAL): f_z >= 0,
+and, for each sole (its wrench (f, m) in its own frame, LOCAL): f_z >= 0,
 |f_x|, |f_y| <= mu / sqrt(2) f_z (the friction cone's inscribed pyramid), and
 the centre of pressure inside the sole's support rectangle, |m_x| <= (W/2) f_z,
 |m_y| <= (L/2) f_z (the rectangle spanned by its support polygon about the sole
-frame). Solved by qpsolvers with DAQP.
+frame). Its Hessian is the diagonal W, so the split is determined to rounding
+(a relative change of 1e-16 in the data moves it by about 1e-13).
+
+Where no wrench inside the constraints realises a* (the motion asks for more than
+the soles can give), the split is the closest one that does not break them:
+
+    min ||S^T tau + J^T lambda - (M a* + h)||^2 + eps ||W^(1/2) (tau, lambda)||^2.
+
+That Hessian has the condition number of 1/eps (the internal forces, which do not
+move the robot, are set by eps alone), so its split is determined only to about
+1e-8 relative; the motion it realises is determined to rounding.
+Both are solved by qpsolvers with DAQP.
 """
 
 from __future__ import annotations
@@ -30,7 +41,7 @@ from biped_pin.errors import ModelLoadError
 
 Array = NDArray[np.float64]
 
-REGULARISATION = 1e-9  # eps: picks the smallest (tau, lambda) among the equally good splits
+REGULARISATION = 1e-9  # eps of the fallback: picks the smallest (tau, lambda) among the equally good splits
 
 
 def sole_constraints(extent: Sequence[tuple[float, float, float, float]], mu: float, n_act: int) -> tuple[Array, Array]:
@@ -74,16 +85,36 @@ def regularisation_weights(n_act: int, n_soles: int, lever: float = MOMENT_LEVER
     return np.concatenate([np.ones(n_act), np.tile(sole, n_soles)])
 
 
-def split(A: Array, b: Array, G: Array, h: Array, weights: Array | None = None) -> Array | None:
-    """argmin ||A x - b||^2 + eps sum_i w_i x_i^2 subject to G x <= h; None if infeasible."""
+def _solve_qp():
     try:
         from qpsolvers import solve_qp
     except ImportError as exc:
         raise ModelLoadError("qpsolvers is not installed (pip install 'qpsolvers[daqp]')") from exc
+    return solve_qp
+
+
+def exact_split(A: Array, b: Array, G: Array, h: Array, weights: Array | None = None) -> Array | None:
+    """The x = (tau, lambda_1, ..., lambda_k) with A x = b and G x <= h of least
+    sum_i w_i x_i^2; None where no x meets both.
+    """
+    w = np.ones(A.shape[1]) if weights is None else weights
+    return _solve_qp()(np.diag(w), np.zeros(A.shape[1]), G, h, A, b, solver="daqp")
+
+
+def closest_split(A: Array, b: Array, G: Array, h: Array, weights: Array | None = None) -> Array | None:
+    """The x with G x <= h of least ||A x - b||^2 + eps sum_i w_i x_i^2 (the fallback of
+    the module docstring); None if DAQP fails.
+    """
     w = np.ones(A.shape[1]) if weights is None else weights
     P = A.T @ A + REGULARISATION * np.diag(w)
-    q = -A.T @ b
-    return solve_qp(P, q, G, h, solver="daqp")
+    return _solve_qp()(P, -A.T @ b, G, h, solver="daqp")
 
 
-__all__ = ["MOMENT_LEVER", "REGULARISATION", "regularisation_weights", "sole_constraints", "split"]
+def split(A: Array, b: Array, G: Array, h: Array, weights: Array | None = None) -> Array | None:
+    """The exact split where one exists, else the closest (see the module docstring)."""
+    x = exact_split(A, b, G, h, weights)
+    return x if x is not None else closest_split(A, b, G, h, weights)
+
+
+__all__ = ["MOMENT_LEVER", "REGULARISATION", "closest_split", "exact_split", "regularisation_weights",
+           "sole_constraints", "split"]

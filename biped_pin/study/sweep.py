@@ -196,6 +196,10 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
             from biped_pin.sim.plant import WeldedPlant
 
             plant = WeldedPlant(str(sample["engine"]))  # the welded plant's loop: compiled or the Python reference
+        elif "engine" in sample and robot.base == "floating" and plant in (None, "constrained"):
+            from biped_pin.sim.plant import ConstrainedPlant
+
+            plant = ConstrainedPlant(friction=float(sample.get("friction", 1.0)), engine=str(sample["engine"]))
         with np.errstate(all="ignore"):
             log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
                        poles=tuple(sample.get("poles", THESIS_POLES)),
