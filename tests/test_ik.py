@@ -212,3 +212,19 @@ def test_jacobian_rate_product_is_the_second_derivatives_contracted():
     _, H = task_jacobian(Q)
     expected = np.einsum("...rjk,...j,...k->...r", H, V, V)
     assert np.abs(jacobian_rate_product(Q, V) - expected).max() <= 1e-12 * np.abs(expected).max()
+
+
+def test_joint_rates_are_the_jacobians_general_solve():
+    """qd = J^-1 xd by the Jacobian's block-triangular structure (q4, then the stance leg,
+    then the swing leg) is LAPACK's general 7x7 solve to rounding, over postures far
+    from the walking one, single and batched."""
+    rng = np.random.default_rng(7)
+    Q = np.array([0.1, 0.5, -0.4, 0.05, -0.3, 0.6, -0.2]) + rng.uniform(-0.4, 0.4, (3000, 7))
+    Xd = rng.normal(size=(3000, 7))
+    J, _ = task_jacobian(Q, second=False)
+    assert not np.any(J[:, 1, [0, 1, 2, 4, 5, 6]]) and not np.any(J[:, [0, 2, 3]][:, :, 4:])  # the structure used
+    ref = np.linalg.solve(J, Xd[..., None])[..., 0]
+    qd, _ = joint_rates(Q, Xd)
+    assert np.abs(qd - ref).max() <= 1e-12 * np.abs(ref).max()
+    one, _ = joint_rates(Q[5], Xd[5])
+    assert np.abs(one - ref[5]).max() <= 1e-12 * np.abs(ref[5]).max()

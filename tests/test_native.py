@@ -199,3 +199,15 @@ def test_the_floating_logs_kinematics_compiled_are_pinocchios_per_sample():
         assert np.array_equal(np.isnan(a), np.isnan(b))
         assert np.nanmax(np.abs(a - b)) <= TOL
     assert out[3] == ref[3]
+
+
+def test_the_welded_logs_landmarks_compiled_are_the_numpy_batchs(robot):
+    """model_landmarks through the compiled frame kinematics (Pinocchio per sample, the
+    stance foot's own mass added to Pinocchio's centre of mass) against the numpy batch."""
+    from biped_pin.kinematics.change_of_base import model_landmarks
+
+    Q = np.asarray(robot.q0) + np.random.default_rng(4).uniform(-1.0, 1.0, (2000, 7))
+    ref = model_landmarks(robot, Q)
+    out = model_landmarks(robot, Q, native.frame_kinematics)
+    for name, a, b in zip(("points", "swing rotation", "com"), ref, out):
+        assert a.shape == b.shape and np.abs(a - b).max() <= TOL, name

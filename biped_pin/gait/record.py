@@ -33,7 +33,8 @@ def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[
     n = run.time.size
     ok = np.isfinite(run.q).all(axis=1)
     pts, rot, com_m = np.full((n, 10, 3), np.nan), np.full((n, 3, 3), np.nan), np.full((n, 3), np.nan)
-    pts[ok], rot[ok], com_m[ok] = model_landmarks(robot, run.q[ok])  # a diverged state has no pose
+    fk = native.frame_kinematics if native.extension() is not None else None  # compiled where installed
+    pts[ok], rot[ok], com_m[ok] = model_landmarks(robot, run.q[ok], fk)  # a diverged state has no pose
     lms = physical_order(world_points(pts, run.base_placement, run.mirrored), run.mirrored)
     com = world_points(com_m, run.base_placement, run.mirrored)
     flip = np.outer([1.0, -1.0, 1.0], [1.0, -1.0, 1.0])  # M R M with M = diag(1, -1, 1): signs only

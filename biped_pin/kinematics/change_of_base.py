@@ -122,10 +122,15 @@ _MODEL_FRAMES = ("stance_sole", "stance_shin", "stance_thigh", "pelvis", None, "
 _LEFT_STANCE_ORDER = [9, 8, 7, 6, 4, 5, 3, 2, 1, 0]  # model points in LANDMARK_NAMES order, left leg in support
 
 
-def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array, Array]:
+def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike, placements=None) -> tuple[Array, Array, Array]:
     """The landmarks of :func:`landmarks` for many configurations, in the model's frame
     (the stance sole): points (N, 10, 3) in the order of :data:`_MODEL_FRAMES` (stance
     leg first), the swing sole's rotation (N, 3, 3), and the whole-body CoM (N, 3) [m].
+
+    ``placements``: optionally a function (model, Q, frame ids) -> (CoM of the moving
+    bodies (N, 3), the frames' placements (N, F x 16, row-major 4 x 4)), such as the
+    compiled :func:`biped_pin.sim.native.frame_kinematics`; by default all samples are
+    computed at once in numpy (kinematics/batch.py). The two agree to rounding.
     """
     from biped_pin.kinematics.batch import centre_of_mass, frame_placements, frame_positions, joint_placements
 
@@ -134,9 +139,18 @@ def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike) -> tuple[Array, Array
     ids = [m.getFrameId(f) if f is not None else m.getFrameId("pelvis") for f in _MODEL_FRAMES]
     l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
     centre = np.array([0.0, l3, 0.0])
+    k = _MODEL_FRAMES.index(None)
+    if placements is not None:
+        com_moving, T = placements(m, QQ, [*ids, m.getFrameId("swing_sole")])
+        T = T.reshape(QQ.shape[0], len(ids) + 1, 4, 4)
+        pts, Rp, rot = T[:, :-1, :3, 3].copy(), T[:, k, :3, :3], T[:, -1, :3, :3].copy()
+        pts[:, k] += Rp[:, :, 0] * centre[0] + Rp[:, :, 1] * centre[1] + Rp[:, :, 2] * centre[2]
+        # Pinocchio's centre of mass leaves out the fixed base's own body (the stance foot).
+        base, moving = m.inertias[0], sum(m.inertias[j].mass for j in range(1, m.njoints))
+        com = (com_moving * moving + base.mass * base.lever) / (moving + base.mass)
+        return pts, rot, com
     R, p = joint_placements(m, QQ)  # all samples at once (batched products, kinematics/batch.py)
     pts = frame_positions(m, R, p, ids)
-    k = _MODEL_FRAMES.index(None)
     FR, Fp = frame_placements(m, R, p, [ids[k], m.getFrameId("swing_sole")])
     Rp = FR[:, 0]  # the pelvis centre, between the hips: R c + p written out (no BLAS)
     pts[:, k] = Fp[:, 0] + Rp[:, :, 0] * centre[0] + Rp[:, :, 1] * centre[1] + Rp[:, :, 2] * centre[2]

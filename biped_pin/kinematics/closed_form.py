@@ -9,7 +9,6 @@ flat-ground case (2.37)-(2.38) is phi_x = phi_p = 0.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -111,9 +110,18 @@ def _is_vector(v: object) -> bool:
     return isinstance(v, (tuple, list)) or (isinstance(v, np.ndarray) and v.ndim == 1)
 
 
-@functools.lru_cache(maxsize=32)
 def _lengths(p: BipedParams) -> tuple[float, float, float, float, float]:
-    return p.foot.length, p.shin.length, p.thigh.length, p.pelvis.length, p.torso.length
+    """(l0, ..., l4) of ``p`` [m], kept for the last parameters by identity: hashing a
+    BipedParams, as a functools cache would, costs more than the closed form itself.
+    """
+    global _LAST_LENGTHS
+    last = _LAST_LENGTHS  # one read: another thread may replace it
+    if last[0] is not p:
+        last = _LAST_LENGTHS = (p, (p.foot.length, p.shin.length, p.thigh.length, p.pelvis.length, p.torso.length))
+    return last[1]  # type: ignore[return-value]
+
+
+_LAST_LENGTHS: tuple = (None, None)
 
 
 def _solve_one(cog: ArrayLike, foot: ArrayLike, phx: float, php: float, b: Branches, p: BipedParams) -> IKSolution:
@@ -158,7 +166,9 @@ def _solve_one(cog: ArrayLike, foot: ArrayLike, phx: float, php: float, b: Branc
     q6 = math.atan2(s6, c6)
     q5 = alpha - phx  # (2.35)
     q7 = php - phx - q5 - q6  # (2.36)
-    q = [(v + math.pi) % (2 * math.pi) - math.pi for v in (q1, q2, q3, math.atan2(s4, c4), q5, q6, q7)]
+    pi, turn = math.pi, 2 * math.pi
+    q = [(q1 + pi) % turn - pi, (q2 + pi) % turn - pi, (q3 + pi) % turn - pi, (math.atan2(s4, c4) + pi) % turn - pi,
+         (q5 + pi) % turn - pi, (q6 + pi) % turn - pi, (q7 + pi) % turn - pi]
     return IKSolution(q=np.array(q), branches=b, reachable=np.bool_(True))
 
 

@@ -172,15 +172,50 @@ def joint_rates(
             raise InvalidInput(f"{name} holds non-finite values, expected finite numbers")
     _check_singular(Q)
     J, _ = task_jacobian(Q, params, second=False)
-    qd = np.linalg.solve(J, Xd[..., None])[..., 0]
+    qd = _solve(J, Xd)
     if task_acceleration is None:
         return qd, None
     Xdd = np.asarray(task_acceleration, dtype=float)
     if Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd)):
         raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
     jdot_qd = jacobian_rate_product(Q, qd, params)
-    qdd = np.asarray(np.linalg.solve(J, (Xdd - jdot_qd)[..., None])[..., 0], dtype=np.float64)
+    qdd = _solve(J, Xdd - jdot_qd)
     return qd, qdd
+
+
+def _solve(J: Array, b: Array) -> Array:
+    """J^-1 b for the task Jacobian (..., 7, 7), by its block-triangular structure: y_cg
+    depends on q4 alone (2.8); x_cg, z_cg and phi_x on q1..q4 (the stance leg and the torso);
+    the swing sole on q1..q3 and q5..q7. So q4's rate first, then two 3x3 systems (Cramer's
+    rule, elementwise over the samples), instead of a general 7x7 solve per sample.
+    Any other zero pattern is solved by numpy's LU.
+    """
+    stance, swing = [0, 2, 3], [4, 5, 6]
+    if np.any(J[..., 1, [0, 1, 2, 4, 5, 6]]) or np.any(J[..., stance, :][..., swing]):
+        return np.asarray(np.linalg.solve(J, b[..., None])[..., 0], dtype=np.float64)
+    x = np.empty(b.shape)
+    x[..., 3] = b[..., 1] / J[..., 1, 3]
+    x[..., :3] = _cramer(J[..., stance, :][..., :3], b[..., stance] - J[..., stance, 3] * x[..., 3:4])
+    Js = J[..., swing, :]
+    rest = b[..., swing] - (Js[..., 0] * x[..., 0:1] + Js[..., 1] * x[..., 1:2] + Js[..., 2] * x[..., 2:3]
+                            + Js[..., 3] * x[..., 3:4])
+    x[..., 4:] = _cramer(Js[..., 4:], rest)
+    return x
+
+
+def _cramer(A: Array, r: Array) -> Array:
+    """A^-1 r for (..., 3, 3) and (..., 3): the adjugate over the determinant."""
+    a, b_, c = A[..., 0, 0], A[..., 0, 1], A[..., 0, 2]
+    d, e, f = A[..., 1, 0], A[..., 1, 1], A[..., 1, 2]
+    g, h, i = A[..., 2, 0], A[..., 2, 1], A[..., 2, 2]
+    co = (e * i - f * h, f * g - d * i, d * h - e * g)  # cofactors of the first row
+    det = a * co[0] + b_ * co[1] + c * co[2]
+    x, y, z = r[..., 0], r[..., 1], r[..., 2]
+    out = np.empty(r.shape)
+    out[..., 0] = (co[0] * x + (c * h - b_ * i) * y + (b_ * f - c * e) * z) / det
+    out[..., 1] = (co[1] * x + (a * i - c * g) * y + (c * d - a * f) * z) / det
+    out[..., 2] = (co[2] * x + (b_ * g - a * h) * y + (a * e - b_ * d) * z) / det
+    return out
 
 
 __all__ = ["SINGULAR_TOL", "jacobian_rate_product", "joint_rates", "task_jacobian", "task_position"]

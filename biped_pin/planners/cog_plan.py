@@ -10,6 +10,7 @@ not an equilibrium, A xf = (0, 0, 0, -0.092 rad/s^2).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -79,6 +80,16 @@ def _compiled_plan():
     except ImportError:
         return None
     return cogplan
+
+
+@functools.lru_cache(maxsize=64)
+def _zoh_exponential(aug: bytes) -> Array:
+    """expm of the (9, 9) augmented matrix given as its bytes, read-only: a sweep plans the
+    same pendulum, gains and period walk after walk, and the exponential is most of a plan.
+    """
+    E = expm(np.frombuffer(aug).reshape(9, 9))
+    E.setflags(write=False)
+    return E
 
 
 def steps_in(duration: float, dt: float) -> int:
@@ -176,7 +187,7 @@ def plan_cog_x(
         F = np.block([[A, np.zeros((4, 4))], [np.outer(ell, c), A - np.outer(ell, c)]])
         aug = np.zeros((9, 9))
         aug[:8, :8], aug[:8, 8] = F * dt, np.concatenate([b, b]) * dt
-        E = expm(aug)
+        E = _zoh_exponential(aug.tobytes())
         Phi, Gamma = E[:8, :8], E[:8, 8]
         kt = float(k @ target)
         plan = _compiled_plan() if compiled is not False else None
