@@ -63,3 +63,8 @@ target_compile_definitions(constrained PRIVATE BIPED_PIN_PIN_VERSION="${pinocchi
                            BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
 set_target_properties(constrained PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 install(TARGETS constrained LIBRARY DESTINATION biped_pin_native)
+
+# The thesis robot's joint rates (section 2.4): pure numerics, no Pinocchio (biped_pin.kinematics imports it).
+nanobind_add_module(rates NB_STATIC NOMINSIZE src/rates.cpp)
+target_compile_options(rates PRIVATE -ffp-contract=off)
+install(TARGETS rates LIBRARY DESTINATION biped_pin_native)

@@ -211,3 +211,17 @@ def test_the_welded_logs_landmarks_compiled_are_the_numpy_batchs(robot):
     out = model_landmarks(robot, Q, native.frame_kinematics)
     for name, a, b in zip(("points", "swing rotation", "com"), ref, out):
         assert a.shape == b.shape and np.abs(a - b).max() <= TOL, name
+
+
+def test_the_compiled_joint_rates_are_the_numpy_formulas():
+    """qd and qdd from the extension's closed forms of J and Jdot qd against the numpy
+    reference, on postures far from the walking one and rates of a walk's size."""
+    from biped_pin.kinematics.task_space import joint_rates
+
+    rng = np.random.default_rng(8)
+    Q = np.array([0.1, 0.5, -0.4, 0.05, -0.3, 0.6, -0.2]) + rng.uniform(-0.4, 0.4, (3000, 7))
+    Xd, Xdd = rng.normal(size=(3000, 7)), 10.0 * rng.normal(size=(3000, 7))
+    ref = joint_rates(Q, Xd, Xdd, compiled=False)
+    out = joint_rates(Q, Xd, Xdd, compiled=True)
+    for name, a, b in zip(("qd", "qdd"), ref, out):
+        assert np.abs(a - b).max() <= TOL * np.abs(a).max(), name

@@ -148,9 +148,18 @@ def _check_singular(Q: Array) -> None:
             )
 
 
+def _compiled_rates():
+    """The extension's rates module (pure numerics, like this package), or None."""
+    try:
+        from biped_pin_native import rates
+    except ImportError:
+        return None
+    return rates
+
+
 def joint_rates(
     q: ArrayLike, task_velocity: ArrayLike, task_acceleration: ArrayLike | None = None,
-    params: BipedParams | None = None,
+    params: BipedParams | None = None, compiled: bool | None = None,
 ) -> tuple[Array, Array | None]:
     """qd = J^-1 xd and qdd = J^-1 (xdd - Jdot qd) for the 7 task coordinates.
 
@@ -159,6 +168,9 @@ def joint_rates(
         task_velocity: (xd_cg, yd_cg, zd_cg, phid_x, xd_p, zd_p, phid_p), same leading shape.
         task_acceleration: Their accelerations, or None for qd only.
         params: Link lengths; Table 2.1 when omitted.
+        compiled: For (N, 7) samples with accelerations: the same formulas in the
+            biped-pin-native extension (True), in numpy (False, the reference), or
+            compiled when installed (None). The two agree to rounding.
 
     Raises:
         SingularConfiguration: A knee is straight or the torso horizontal.
@@ -171,13 +183,22 @@ def joint_rates(
         if not np.all(np.isfinite(arr)):
             raise InvalidInput(f"{name} holds non-finite values, expected finite numbers")
     _check_singular(Q)
+    Xdd = None if task_acceleration is None else np.asarray(task_acceleration, dtype=float)
+    if Xdd is not None and (Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd))):
+        raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
+    ext = _compiled_rates() if compiled is not False else None
+    if compiled and ext is None:
+        raise InvalidInput("compiled = True: the biped-pin-native extension is not installed (pip install ./native)")
+    if ext is not None and Xdd is not None and Q.ndim == 2:
+        p = THESIS_PARAMS if params is None else params
+        lengths = np.array([p.foot.length, p.shin.length, p.thigh.length, p.pelvis.length, p.torso.length])
+        f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+        qd_c, qdd_c = ext.joint_rates(f(Q), f(Xd), f(Xdd), lengths)
+        return qd_c, qdd_c
     J, _ = task_jacobian(Q, params, second=False)
     qd = _solve(J, Xd)
-    if task_acceleration is None:
+    if Xdd is None:
         return qd, None
-    Xdd = np.asarray(task_acceleration, dtype=float)
-    if Xdd.shape != Q.shape or not np.all(np.isfinite(Xdd)):
-        raise InvalidInput(f"task_acceleration has shape {Xdd.shape}, expected {Q.shape} finite values")
     jdot_qd = jacobian_rate_product(Q, qd, params)
     qdd = _solve(J, Xdd - jdot_qd)
     return qd, qdd
