@@ -274,3 +274,21 @@ def test_an_unwritable_output_folder_is_refused_up_front(tmp_path, monkeypatch, 
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "argument --out" in err and "is not writable" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_reader_that_goes_away_stops_the_output_quietly():
+    """`biped-pin errata | head`: the reader closes the pipe before the command writes.
+    The command stops with the shell's code for a closed pipe (141) and says nothing."""
+    proc = subprocess.Popen([*CLI, "errata"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # before the command has loaded (about a second), so its first write fails
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 141, err
+    assert err == b""
+
+
+def test_the_installed_version_is_the_packages():
+    import importlib.metadata
+
+    import biped_pin
+
+    assert importlib.metadata.version("biped-pin") == biped_pin.__version__

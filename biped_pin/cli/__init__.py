@@ -9,6 +9,7 @@ its log is still written), 2 bad usage or a bad value (one line on stderr naming
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -129,6 +130,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BipedError as exc:
         print(f"biped-pin: error: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # the reader of the output went away (`biped-pin errata | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nor fail again at the final flush
+        return 141  # 128 + SIGPIPE, as the shell reports a command a closed pipe stopped
     except OSError as exc:  # a file system refusal found only while writing
         where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
         print(f"biped-pin: error: {exc.strerror or exc}{where}", file=sys.stderr)
