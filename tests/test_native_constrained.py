@@ -164,3 +164,13 @@ def test_engines_are_checked_by_name(talos, monkeypatch):
     with pytest.raises(InvalidParameter, match="not installed"):
         native_constrained.resolve("compiled")
     assert native_constrained.resolve("auto") == "python"
+
+
+def test_a_diverging_walk_ends_the_same_way_in_both_loops(talos):
+    """Gains far beyond what 1 kHz can integrate (Kp = 4e6 / s^2): the state blows up
+    within 10 ms; both loops stop at the same sample and give the same verdict."""
+    runs = {e: walk(talos, 1, plant=ConstrainedPlant(kp=4e6, kv=4e3, engine=e)) for e in ("python", "compiled")}
+    ref, out = runs["python"], runs["compiled"]
+    assert ref.verdict == "diverged"
+    assert out.time.size == ref.time.size
+    assert out.verdict_line() == ref.verdict_line()
