@@ -68,3 +68,11 @@ install(TARGETS constrained LIBRARY DESTINATION biped_pin_native)
 nanobind_add_module(rates NB_STATIC NOMINSIZE src/rates.cpp)
 target_compile_options(rates PRIVATE -ffp-contract=off)
 install(TARGETS rates LIBRARY DESTINATION biped_pin_native)
+
+# Damped-least-squares IK over a sequence of targets (a floating robot's plan).
+nanobind_add_module(ik NB_STATIC NOMINSIZE src/ik.cpp)
+target_link_libraries(ik PRIVATE pinocchio::pinocchio)
+target_compile_options(ik PRIVATE -ffp-contract=off)
+target_compile_definitions(ik PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
+set_target_properties(ik PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+install(TARGETS ik LIBRARY DESTINATION biped_pin_native)

@@ -87,3 +87,57 @@ def test_pink_provider_gives_the_dls_plan_on_talos():
     theirs, _ = plan(replace(b, ik="pink"), 1)
     for a, c in zip(ours, theirs):
         np.testing.assert_allclose(c.reference.q, a.reference.q, atol=1e-6)
+
+
+def _step_tasks(biped, n=41):
+    """The task lists of a middle step, sample by sample (as the planner builds them)."""
+    from biped_pin.planners import line, swing_height
+
+    m, d = biped.robot.model, biped.robot.data
+    pin.framesForwardKinematics(m, d, biped.q0)
+    sw0 = d.oMf[m.getFrameId(biped.spec.left_sole)].copy()
+    h = com_height(biped) - 0.05
+    t = np.linspace(0, 2.0, n)
+    cx, fx = line(t, 2.0, -0.05, 0.05)[0], line(t, 2.0, -0.1, 0.1)[0]
+    fz = swing_height(t, 2.0, 0.0, 0.0, 0.04)[0]
+    return [single_support_tasks(biped, [cx[k], 0.0, h],
+                                 pin.SE3(sw0.rotation, np.array([fx[k], sw0.translation[1], fz[k]])))
+            for k in range(n)]
+
+
+@pytest.fixture(scope="module")
+def compiled_ik():
+    """The extension is required in CI (scripts/test builds it), skipped elsewhere without it."""
+    import os
+
+    try:
+        from biped_pin_native import ik  # noqa: F401
+    except ImportError:
+        if os.environ.get("CI"):
+            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
+        pytest.skip("the biped-pin-native extension is not installed")
+
+
+def test_the_compiled_ik_sequence_is_the_python_solvers(biped, compiled_ik):
+    """The extension's damped least squares over a step's samples, warm-started sample
+    after sample, against solve_numeric_ik called in turn: the same configurations to
+    1e-12 (the same iterations; LAPACK's and Eigen's LU round differently)."""
+    from biped_pin.kinematics.numeric import solve_numeric_ik_sequence
+
+    tasks = _step_tasks(biped)
+    ref = solve_numeric_ik_sequence(biped.robot, tasks, biped.q0, tol=1e-9, compiled=False)
+    out = solve_numeric_ik_sequence(biped.robot, tasks, biped.q0, tol=1e-9, compiled=True)
+    assert out.shape == ref.shape
+    assert np.abs(out - ref).max() <= 1e-12
+
+
+def test_the_compiled_ik_sequence_reports_the_sample_it_cannot_reach(biped, compiled_ik):
+    from biped_pin.kinematics.numeric import solve_numeric_ik_sequence
+
+    tasks = _step_tasks(biped, 5)
+    m, d = biped.robot.model, biped.robot.data
+    far = d.oMf[m.getFrameId(biped.spec.left_sole)].copy()
+    far.translation = far.translation + np.array([3.0, 0, 0])
+    tasks[3] = single_support_tasks(biped, [0.0, 0.0, com_height(biped)], far)
+    with pytest.raises(UnreachableTarget, match=r"in 60 iterations: task '.+' still misses by .* out of reach"):
+        solve_numeric_ik_sequence(biped.robot, tasks, biped.q0, max_iter=60, compiled=True)

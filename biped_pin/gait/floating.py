@@ -12,8 +12,9 @@ double-support phases that move the CoM across, as the field does:
   stance sole, the swing sole on the parabola (3.41).
 
 Every sample is solved by the robot's numerical IK provider (``robot.ik``: damped
-least squares or pink), the stance soles all but constraints, the swing sole,
-the CoM and the base orientation as tasks.
+least squares, compiled where the extension is installed, or pink), warm-started from
+the sample before, the stance soles all but constraints, the swing sole, the CoM and
+the base orientation as tasks.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from numpy.typing import NDArray
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.params import WalkGait
 from biped_pin.gait.state_machine import STEP_STATES, SWAP_STATES, StepStateMachine
-from biped_pin.kinematics.numeric import Task, numeric_ik
+from biped_pin.kinematics.numeric import Task, numeric_ik, solve_numeric_ik_sequence
 from biped_pin.kinematics.rates import motion_rates
 from biped_pin.planners import line, observer_gains, plan_cog_x, state_feedback_gains
 from biped_pin.planners.lipm import SpringFootPendulum
@@ -155,10 +156,9 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
 
     if planner != "thesis":
         samples = _lipm_com(b, samples, starts, planner, h, dt)
-    solve = numeric_ik(getattr(b, "ik", "dls"))  # the robot's IK provider
-    q = b.q0.copy()
-    Q = np.empty((len(samples), m.nq))
-    for n_, (_, ph, c, targets, _state, _i) in enumerate(samples):
+    provider = getattr(b, "ik", "dls")  # the robot's IK provider
+    task_lists = []
+    for _, ph, c, targets, _state, _i in samples:
         # Feet on the ground are all but constraints; the swing foot is a task.
         tasks = [Task("frame", T, b.sole_frame(f), name=f"{f} sole", weight=1e3 if ph in ("ds", f"ss-{f}") else 1.0)
                  for f, T in targets.items()]
@@ -168,8 +168,15 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
         facing = pin.SE3.Identity() if footsteps is None else pin.SE3(_rz(heading), np.zeros(3))
         tasks.append(Task("frame", facing, base_frame,
                           mask=(False, False, False, True, True, True), name="base orientation", weight=10.0))
-        q, _ = solve(b.robot, tasks, q, tol=1e-7)
-        Q[n_] = q
+        task_lists.append(tasks)
+    if provider == "dls":  # sample after sample, warm-started; compiled where installed
+        Q = solve_numeric_ik_sequence(b.robot, task_lists, b.q0, tol=1e-7)
+    else:
+        solve, q = numeric_ik(provider), b.q0.copy()
+        Q = np.empty((len(samples), m.nq))
+        for n_, tasks in enumerate(task_lists):
+            q, _ = solve(b.robot, tasks, q, tol=1e-7)
+            Q[n_] = q
     V, A = motion_rates(m, Q, dt)  # of the solved motion, across the phases
     time = np.array([x[0] for x in samples])
     coms = np.array([x[2] for x in samples])

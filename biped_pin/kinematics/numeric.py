@@ -116,6 +116,75 @@ def solve_numeric_ik(robot: pin.RobotWrapper, tasks: Sequence[Task], q_init: Arr
     )
 
 
+def _compiled_ik():
+    """The extension's IK module, or None when it is not installed or built for another Pinocchio."""
+    try:
+        from biped_pin_native import ik
+    except ImportError:
+        return None
+    return ik if ik.PIN_VERSION == pin.__version__ else None
+
+
+def solve_numeric_ik_sequence(robot: pin.RobotWrapper, task_lists: Sequence[Sequence[Task]], q_init: Array,
+                              tol: float = 1e-9, max_iter: int = 200, damping: float = 1e-10,
+                              compiled: bool | None = None) -> Array:
+    """:func:`solve_numeric_ik` for each task list in turn, each warm-started from the
+    last answer: the configurations (N, nq).
+
+    ``compiled``: the same iteration in the biped-pin-native extension (True), this
+    module's loop (False, the reference), or compiled when installed (None). The task
+    lists must all have the same kinds of task, in the same order, with the same masks
+    (the targets, the frames and the weights may change).
+
+    Raises:
+        UnreachableTarget: A sample did not converge (as :func:`solve_numeric_ik`).
+        InvalidInput: ``compiled=True`` without the extension, or task lists of other shapes.
+    """
+    ext = _compiled_ik() if compiled is not False else None
+    if compiled and ext is None:
+        raise InvalidInput("compiled = True: the biped-pin-native extension is not installed (pip install ./native) "
+                           "or not built for this pin")
+    q = np.array(q_init, dtype=float)
+    if ext is None or not task_lists:
+        out = np.empty((len(task_lists), robot.model.nq))
+        for n, tasks in enumerate(task_lists):
+            q, _ = solve_numeric_ik(robot, tasks, q, tol, max_iter, damping)
+            out[n] = q
+        return out
+    m = robot.model
+    first = task_lists[0]
+    shape = [(t.kind, tuple(t.mask)) for t in first]
+    N, T = len(task_lists), len(first)
+    frame, weight, target = np.empty((N, T), dtype=np.intc), np.empty((N, T)), np.zeros((N, T, 12))
+    for n, tasks in enumerate(task_lists):
+        if [(t.kind, tuple(t.mask)) for t in tasks] != shape:
+            raise InvalidInput(f"task list {n} has other kinds or masks than the first: {[t.name for t in tasks]}")
+        for j, t in enumerate(tasks):
+            weight[n, j] = t.weight
+            if t.kind == "com":
+                frame[n, j] = -1
+                target[n, j, 9:] = np.asarray(t.target, dtype=float)
+            else:
+                frame[n, j] = m.getFrameId(t.frame)
+                target[n, j, :9] = t.target.rotation.reshape(9)  # type: ignore[attr-defined]
+                target[n, j, 9:] = t.target.translation  # type: ignore[attr-defined]
+    mask = np.array([[*t.mask[:3], False, False, False] if t.kind == "com" else list(t.mask) for t in first],
+                    dtype=bool)
+    lo, hi = m.lowerPositionLimit, m.upperPositionLimit
+    limited = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    if m.nq > m.nv:
+        limited[:7] = False  # the free flyer's position and quaternion are not limited
+    Q, _, failed, slot, error = ext.solve_sequence(m.saveToString(), q, frame, mask, weight, target, limited,
+                                                   float(tol), int(max_iter), float(damping))
+    if failed >= 0:
+        t = task_lists[failed][slot]
+        raise UnreachableTarget(
+            f"numerical IK did not reach its targets in {max_iter} iterations: task {t.name or t.frame or t.kind!r} "
+            f"still misses by {error:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a "
+            "joint limit")
+    return np.asarray(Q)
+
+
 def single_support_tasks(b, com: Array, swing_sole: pin.SE3, stance: str = "right",
                          base_rotation: Array | None = None) -> list[Task]:
     """The tasks of single support: stance sole fixed where it is in ``b.q0``
@@ -169,4 +238,5 @@ def numeric_ik(name: str):
     raise InvalidInput(f"ik = {name!r}, expected 'dls' or 'pink'")
 
 
-__all__ = ["Task", "numeric_ik", "single_support_tasks", "solve_numeric_ik", "task_errors", "thesis_tasks"]
+__all__ = ["Task", "numeric_ik", "single_support_tasks", "solve_numeric_ik", "solve_numeric_ik_sequence",
+           "task_errors", "thesis_tasks"]
