@@ -21,21 +21,29 @@ execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_VARIABLE nanobind_ROOT OUTPUT_STRIP_TRAILING_WHITESPACE)
 find_package(nanobind CONFIG REQUIRED)
 
-nanobind_add_module(welded NB_STATIC NOMINSIZE src/loop.cpp)
-target_link_libraries(welded PRIVATE pinocchio::pinocchio)
-# Every multiply and add rounded on its own, as numpy does: no fused multiply-add, so the
-# compiled loop and the Python reference perform the same floating-point operations.
-target_compile_options(welded PRIVATE -ffp-contract=off)
-target_compile_definitions(welded PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
-# At run time libpinocchio is the one `import pinocchio` loaded, found by its soname;
-# the rpath points at the wheel's prefix next to this package for a direct import.
-set_target_properties(welded PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
-install(TARGETS welded LIBRARY DESTINATION biped_pin_native)
+# One module of pure numerics (no Pinocchio). Every multiply and add is rounded on its
+# own, as numpy does: no fused multiply-add, so a compiled path and its Python reference
+# perform the same floating-point operations.
+function(biped_pin_module name source)
+  nanobind_add_module(${name} NB_STATIC NOMINSIZE ${source})
+  target_compile_options(${name} PRIVATE -ffp-contract=off)
+  install(TARGETS ${name} LIBRARY DESTINATION biped_pin_native)
+endfunction()
 
-# The CoG plan: pure numerics, no Pinocchio (biped_pin.planners imports it).
-nanobind_add_module(cogplan NB_STATIC NOMINSIZE src/plan.cpp)
-target_compile_options(cogplan PRIVATE -ffp-contract=off)
-install(TARGETS cogplan LIBRARY DESTINATION biped_pin_native)
+# One module on libpinocchio. At run time libpinocchio is the one `import pinocchio`
+# loaded, found by its soname; the rpath points at the wheel's prefix next to this
+# package for a direct import. The module records the pin version it was built against.
+function(biped_pin_pinocchio_module name source)
+  biped_pin_module(${name} ${source})
+  target_link_libraries(${name} PRIVATE pinocchio::pinocchio ${ARGN})
+  target_compile_definitions(${name} PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
+  set_target_properties(${name} PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
+endfunction()
+
+biped_pin_pinocchio_module(welded src/loop.cpp)  # the welded plant's loop, a log's kinematics
+biped_pin_module(cogplan src/plan.cpp)  # the CoG plan (biped_pin.planners imports it)
+biped_pin_module(rates src/rates.cpp)  # the thesis robot's joint rates (biped_pin.kinematics imports it)
+biped_pin_pinocchio_module(ik src/ik.cpp)  # damped-least-squares IK over a floating plan's samples
 
 # The constrained plant. Its double-support split is the QP the Python reference solves
 # with DAQP through qpsolvers; here the same DAQP release, built from its sources on PyPI.
@@ -56,23 +64,5 @@ target_include_directories(daqp_c PUBLIC "${daqp_SOURCE_DIR}/csrc/include")
 target_compile_options(daqp_c PRIVATE -O3 -fassociative-math -fno-signed-zeros -fno-trapping-math)
 set_target_properties(daqp_c PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
-nanobind_add_module(constrained NB_STATIC NOMINSIZE src/constrained.cpp)
-target_link_libraries(constrained PRIVATE pinocchio::pinocchio daqp_c)
-target_compile_options(constrained PRIVATE -ffp-contract=off)
-target_compile_definitions(constrained PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}"
-                           BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
-set_target_properties(constrained PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
-install(TARGETS constrained LIBRARY DESTINATION biped_pin_native)
-
-# The thesis robot's joint rates (section 2.4): pure numerics, no Pinocchio (biped_pin.kinematics imports it).
-nanobind_add_module(rates NB_STATIC NOMINSIZE src/rates.cpp)
-target_compile_options(rates PRIVATE -ffp-contract=off)
-install(TARGETS rates LIBRARY DESTINATION biped_pin_native)
-
-# Damped-least-squares IK over a sequence of targets (a floating robot's plan).
-nanobind_add_module(ik NB_STATIC NOMINSIZE src/ik.cpp)
-target_link_libraries(ik PRIVATE pinocchio::pinocchio)
-target_compile_options(ik PRIVATE -ffp-contract=off)
-target_compile_definitions(ik PRIVATE BIPED_PIN_PIN_VERSION="${pinocchio_VERSION}")
-set_target_properties(ik PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
-install(TARGETS ik LIBRARY DESTINATION biped_pin_native)
+biped_pin_pinocchio_module(constrained src/constrained.cpp daqp_c)
+target_compile_definitions(constrained PRIVATE BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")

@@ -34,28 +34,21 @@ extern "C" {
 #include "api.h"
 }
 
+#include "arrays.hpp"
+
 namespace nb = nanobind;
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using InI = nb::ndarray<const int, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using Out = nb::ndarray<nb::numpy, double>;
+using biped_pin::In1;
+using biped_pin::In2;
+using InI = biped_pin::In<int, 1>;
+using biped_pin::owned_array;
 using Constraints = std::vector<pinocchio::RigidConstraintModel>;
 using ConstraintDatas = std::vector<pinocchio::RigidConstraintData>;
 
 namespace {
 
 constexpr int RIGHT = 1, LEFT = 2;  // plan_sides: bit 1 the right sole held, bit 2 the left
-
-Out new_array(std::initializer_list<size_t> shape, double fill) {
-  size_t n = 1;
-  for (size_t s : shape) n *= s;
-  double *buf = new double[n];
-  for (size_t i = 0; i < n; ++i) buf[i] = fill;
-  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<double *>(p); });
-  return Out(buf, shape.size(), shape.begin(), owner);
-}
 
 void check(bool ok, const std::string &what) {
   if (!ok) throw std::invalid_argument(what);
@@ -143,11 +136,11 @@ nb::tuple simulate_constrained(const std::string &archive, In1 times, In1 plan_t
                   plan_time.data()[1] - plan_time.data()[0], plan_time.data()};
   const int fid[2] = {fid_right, fid_left};
 
-  Out q_out = new_array({size_t(N), size_t(nq)}, 0.0), qr_out = new_array({size_t(N), size_t(nq)}, 0.0);
-  Out v_out = new_array({size_t(N), size_t(nv)}, 0.0), a_out = new_array({size_t(N), size_t(nv)}, 0.0);
-  Out tau_out = new_array({size_t(N), size_t(n_act)}, 0.0), f_out = new_array({size_t(N), 3}, 0.0);
-  Out soles_out = new_array({size_t(N), 2, 3}, 0.0), cop_out = new_array({size_t(N), 2, 3}, NAN);
-  Out zmp_out = new_array({size_t(N), 2}, 0.0), err_out = new_array({size_t(N)}, 0.0);
+  auto q_out = owned_array({size_t(N), size_t(nq)}, 0.0), qr_out = owned_array({size_t(N), size_t(nq)}, 0.0);
+  auto v_out = owned_array({size_t(N), size_t(nv)}, 0.0), a_out = owned_array({size_t(N), size_t(nv)}, 0.0);
+  auto tau_out = owned_array({size_t(N), size_t(n_act)}, 0.0), f_out = owned_array({size_t(N), 3}, 0.0);
+  auto soles_out = owned_array({size_t(N), 2, 3}, 0.0), cop_out = owned_array({size_t(N), 2, 3}, std::nan(""));
+  auto zmp_out = owned_array({size_t(N), 2}, 0.0), err_out = owned_array({size_t(N)}, 0.0);
   double *Qo = q_out.data(), *Ro = qr_out.data(), *Vo = v_out.data(), *Ao = a_out.data(), *To = tau_out.data();
   double *Fo = f_out.data(), *So = soles_out.data(), *Co = cop_out.data(), *Zo = zmp_out.data(), *Eo = err_out.data();
 

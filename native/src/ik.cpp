@@ -23,6 +23,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "arrays.hpp"
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -31,23 +33,12 @@
 namespace nb = nanobind;
 using Vec = Eigen::VectorXd;
 using Mat = Eigen::MatrixXd;
-using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using In3 = nb::ndarray<const double, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
-using InI2 = nb::ndarray<const int, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using InB2 = nb::ndarray<const bool, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using InB1 = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
-
-namespace {
-
-Out2 new_array(size_t rows, size_t cols) {
-  double *buf = new double[rows * cols]();
-  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<double *>(p); });
-  return Out2(buf, {rows, cols}, owner);
-}
-
-}  // namespace
+using biped_pin::In1;
+using biped_pin::In2;
+using biped_pin::In3;
+using InI2 = biped_pin::In<int, 2>;
+using InB2 = biped_pin::In<bool, 2>;
+using InB1 = biped_pin::In<bool, 1>;
 
 // Solve N samples in order. Per task slot t: frame[n, t] (a frame id, or -1 for the centre
 // of mass), mask[t] (6 flags; the first 3 for the CoM), weight[n, t], and target[n, t]
@@ -77,7 +68,7 @@ nb::tuple solve_sequence(const std::string &archive, In1 q_init, InI2 frame, InB
       if (mask.data()[6 * t + k]) sel[t].push_back(k);
     rows += static_cast<long>(sel[t].size());
   }
-  Out2 Q = new_array(N, m.nq);
+  auto Q = biped_pin::owned_array({size_t(N), size_t(m.nq)});
   std::vector<int> iterations(N, 0);
   long failed = -1, worst_task = -1;
   double worst_error = 0.0;
@@ -143,13 +134,8 @@ nb::tuple solve_sequence(const std::string &archive, In1 q_init, InI2 frame, InB
       for (long i = 0; i < m.nq; ++i) Q.data()[n * m.nq + i] = q[i];
     }
   }
-  nb::ndarray<nb::numpy, int, nb::ndim<1>> its;
-  {
-    int *buf = new int[N];
-    for (long n = 0; n < N; ++n) buf[n] = iterations[n];
-    nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<int *>(p); });
-    its = nb::ndarray<nb::numpy, int, nb::ndim<1>>(buf, {static_cast<size_t>(N)}, owner);
-  }
+  auto its = biped_pin::owned_array<int>({size_t(N)});
+  for (long n = 0; n < N; ++n) its.data()[n] = iterations[n];
   return nb::make_tuple(Q, its, failed, worst_task, worst_error);
 }
 

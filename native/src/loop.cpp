@@ -25,14 +25,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "arrays.hpp"
 #include "thesis_dynamics.hpp"
 
 namespace nb = nanobind;
 using Vec = Eigen::VectorXd;
-using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
-using OutB = nb::ndarray<nb::numpy, bool, nb::ndim<1>>;
+using biped_pin::In1;
+using biped_pin::In2;
+using Out2 = biped_pin::Out<double>;
 
 namespace {
 
@@ -47,12 +47,6 @@ struct Dynamics {
   }
   int nv() const { return model.nv; }
 };
-
-Out2 new_array(size_t rows, size_t cols) {
-  double *buf = new double[rows * cols]();
-  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<double *>(p); });
-  return Out2(buf, {rows, cols}, owner);
-}
 
 Eigen::Map<const Vec> vec(const In1 &a, long n, const char *name) {
   if (static_cast<long>(a.shape(0)) != n)
@@ -116,7 +110,9 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
   const Vec drag = vec(drag_, nv, "drag");
   const double *t = t_.data();
 
-  Out2 Q = new_array(n, nv), QD = new_array(n, nv), QDD = new_array(n, nv), VV = new_array(n, nv);
+  const size_t w = static_cast<size_t>(nv);
+  Out2 Q = biped_pin::owned_array({n, w}), QD = biped_pin::owned_array({n, w});
+  Out2 QDD = biped_pin::owned_array({n, w}), VV = biped_pin::owned_array({n, w});
   {
     nb::gil_scoped_release release;
     Vec q = vec(q0_, nv, "q0"), qd = vec(qd0_, nv, "qd0");
@@ -189,9 +185,9 @@ nb::tuple ground_reactions(Dynamics &links, In2 q_, In2 qd_, In2 qdd_) {
   check_rows(q_, n, nv, "q");
   check_rows(qd_, n, nv, "qd");
   check_rows(qdd_, n, nv, "qdd");
-  Out2 F = new_array(n, 3), M = new_array(n, 3), Z = new_array(n, 2);
-  bool *lifted = new bool[n]();
-  nb::capsule owner(lifted, [](void *p) noexcept { delete[] static_cast<bool *>(p); });
+  Out2 F = biped_pin::owned_array({n, 3}), M = biped_pin::owned_array({n, 3}), Z = biped_pin::owned_array({n, 2});
+  auto lifted_out = biped_pin::owned_array<bool>({n}, false);
+  bool *lifted = lifted_out.data();
   {
     nb::gil_scoped_release release;
     const pinocchio::Inertia &foot = links.model.inertias[0];
@@ -213,7 +209,7 @@ nb::tuple ground_reactions(Dynamics &links, In2 q_, In2 qd_, In2 qdd_) {
       Z.data()[2 * k + 1] = lifted[k] ? 0.0 : m[0] / f[2];
     }
   }
-  return nb::make_tuple(F, M, Z, OutB(lifted, {n}, owner));
+  return nb::make_tuple(F, M, Z, lifted_out);
 }
 
 // The whole-body CoM [m] (n, 3) and the world placements of the given frames (n, F x 16,
@@ -226,7 +222,7 @@ nb::tuple frame_kinematics(Dynamics &dyn, In2 Q_, const std::vector<long> &frame
   if (static_cast<long>(Q_.shape(1)) != nq) throw std::invalid_argument("Q: expected nq = " + std::to_string(nq) + " columns");
   for (long f : frames)
     if (f < 0 || f >= static_cast<long>(dyn.model.nframes)) throw std::invalid_argument("frame id out of range");
-  Out2 com = new_array(n, 3), T = new_array(n, 16 * F);
+  Out2 com = biped_pin::owned_array({n, 3}), T = biped_pin::owned_array({n, 16 * F});
   {
     nb::gil_scoped_release release;
     const double nan = std::nan("");

@@ -11,26 +11,20 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "arrays.hpp"
+
 namespace nb = nanobind;
-using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
+using biped_pin::In1;
+using biped_pin::In2;
 
 namespace {
-
-template <typename T>
-nb::ndarray<nb::numpy, T> new_array(size_t rows, size_t cols) {
-  T *buf = new T[rows * (cols == 0 ? 1 : cols)]();  // cols == 0: a vector of rows
-  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<T *>(p); });
-  if (cols == 0) return nb::ndarray<nb::numpy, T>(buf, {rows}, owner);
-  return nb::ndarray<nb::numpy, T>(buf, {rows, cols}, owner);
-}
 
 nb::tuple zoh_plan(In2 phi, In1 gamma, In1 k, double kt, In1 z0, size_t n, double u_max) {
   if (phi.shape(0) != 8 || phi.shape(1) != 8 || gamma.shape(0) != 8 || k.shape(0) != 4 || z0.shape(0) != 8)
     throw std::invalid_argument("expected Phi (8, 8), Gamma (8,), k (4,), z0 (8,)");
-  auto states = new_array<double>(n + 1, 4), estimates = new_array<double>(n + 1, 4);
-  auto us = new_array<double>(n + 1, 0);
-  auto sat = new_array<bool>(n + 1, 0);
+  auto states = biped_pin::owned_array({n + 1, 4}), estimates = biped_pin::owned_array({n + 1, 4});
+  auto us = biped_pin::owned_array({n + 1});
+  auto sat = biped_pin::owned_array<bool>({n + 1}, false);
   const double *P = phi.data(), *G = gamma.data(), *K = k.data();
   double z[8], w[8];
   for (int j = 0; j < 8; ++j) z[j] = z0.data()[j];

@@ -12,21 +12,16 @@
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/tuple.h>
 
+#include "arrays.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace nb = nanobind;
-using In2 = nb::ndarray<const double, nb::ndim<2>, nb::c_contig, nb::device::cpu>;
-using In1 = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
-using Out2 = nb::ndarray<nb::numpy, double, nb::ndim<2>>;
+using biped_pin::In1;
+using biped_pin::In2;
 
 namespace {
-
-Out2 new_array(size_t rows, size_t cols) {
-  double *buf = new double[rows * cols]();
-  nb::capsule owner(buf, [](void *p) noexcept { delete[] static_cast<double *>(p); });
-  return Out2(buf, {rows, cols}, owner);
-}
 
 // A^-1 r for a 3x3 A (row-major) by the adjugate over the determinant, as task_space._cramer.
 void cramer(const double A[3][3], const double r[3], double out[3]) {
@@ -69,7 +64,7 @@ nb::tuple joint_rates(In2 Q, In2 Xd, In2 Xdd, In1 lengths) {
     throw std::invalid_argument("Q, Xd, Xdd: expected (N, 7) each");
   if (lengths.shape(0) != 5) throw std::invalid_argument("lengths: expected (l0, l1, l2, l3, l4)");
   const double l0 = lengths.data()[0], l1 = lengths.data()[1], l2 = lengths.data()[2], l4 = lengths.data()[4];
-  Out2 QD = new_array(n, 7), QDD = new_array(n, 7);
+  auto QD = biped_pin::owned_array({n, 7}), QDD = biped_pin::owned_array({n, 7});
   {
     nb::gil_scoped_release release;
     for (size_t k = 0; k < n; ++k) {
