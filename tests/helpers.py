@@ -39,3 +39,17 @@ def directional_difference(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray,
 def jacobian_by_differences(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float = 1e-6) -> np.ndarray:
     """The Jacobian of f at x by central differences, one column (last axis) per coordinate of x."""
     return np.stack([directional_difference(f, x, e, h) for e in np.eye(len(x))], axis=-1)
+
+
+def require_extension(module: object) -> None:
+    """Skip the test where the biped-pin-native extension (``module``, None when it is
+    missing or built for another pin) is not installed; in CI, where scripts/test builds
+    it, fail instead."""
+    import os
+
+    import pytest
+
+    if module is None:
+        if os.environ.get("CI"):
+            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
+        pytest.skip("the biped-pin-native extension is not installed (pip install ./native)")

@@ -5,8 +5,6 @@ compiled one must give the same walk to 1e-12. CI builds the extension
 (scripts/test), so there a missing extension fails instead of skipping.
 """
 
-import os
-
 import numpy as np
 import pytest
 
@@ -19,16 +17,14 @@ from biped_pin.sim import native
 from biped_pin.sim.motor import IdealActuators, Motor, MotorBank
 from biped_pin.sim.plant import WeldedPlant
 from biped_pin.sim.welded import simulate_step, thesis_step
+from tests.helpers import require_extension
 
 TOL = 1e-12
 
 
 @pytest.fixture(scope="module", autouse=True)
 def extension():
-    if native.extension() is None:
-        if os.environ.get("CI"):
-            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
-        pytest.skip("the biped-pin-native extension is not installed (pip install ./native)")
+    require_extension(native.extension())
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,6 @@ rounding only, and the two walks must agree to 1e-12. CI builds the extension
 (scripts/test), so there a missing extension fails instead of skipping.
 """
 
-import os
-
 import numpy as np
 import pytest
 
@@ -21,15 +19,14 @@ from biped_pin.sim.plant import ConstrainedPlant
 pytest.importorskip("example_robot_data")
 pytest.importorskip("qpsolvers")
 
+from tests.helpers import require_extension  # noqa: E402
+
 TOL = 1e-12
 
 
 @pytest.fixture(scope="module", autouse=True)
 def extension():
-    if native_constrained.extension() is None:
-        if os.environ.get("CI"):
-            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
-        pytest.skip("the biped-pin-native extension is not installed (pip install ./native)")
+    require_extension(native_constrained.extension())
 
 
 def _relative(a, b, names):
@@ -114,7 +111,7 @@ def test_the_accelerations_differ_by_what_the_torques_differ_by(walks):
         assert observed <= 2.0 * explained + TOL, (k, observed, explained)
 
 
-def test_the_talos_walk_splits_its_double_supports_by_the_exact_qp():
+def test_the_talos_walk_loads_both_soles_in_double_support():
     """In double support both soles carry load and none pulls; Talos walks."""
     out = _walks("talos_legs", 2)[1]["compiled"]
     ds = np.all(np.isfinite(out.sole_cop[:, :, 0]), axis=1)

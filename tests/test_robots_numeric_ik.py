@@ -10,6 +10,7 @@ from biped_pin.kinematics.closed_form import solve_ik
 from biped_pin.kinematics.numeric import single_support_tasks, solve_numeric_ik, thesis_tasks
 from biped_pin.robot.compare import com_height
 from biped_pin.robot.registry import load_robot as load_biped
+from tests.helpers import require_extension
 
 pytest.importorskip("example_robot_data")
 FLOATING = ["talos_legs", "g1"]
@@ -107,15 +108,9 @@ def _step_tasks(biped, n=41):
 
 @pytest.fixture(scope="module")
 def compiled_ik():
-    """The extension is required in CI (scripts/test builds it), skipped elsewhere without it."""
-    import os
+    from biped_pin.kinematics.numeric import compiled_ik
 
-    try:
-        from biped_pin_native import ik  # noqa: F401
-    except ImportError:
-        if os.environ.get("CI"):
-            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
-        pytest.skip("the biped-pin-native extension is not installed")
+    require_extension(compiled_ik())
 
 
 def test_the_compiled_ik_sequence_is_the_python_solvers(biped, compiled_ik):

@@ -10,6 +10,7 @@ import pytest
 from biped_pin import InvalidParameter
 from biped_pin.study.files import load_space
 from biped_pin.study.sweep import METRICS, expand, sample_id, sweep
+from tests.helpers import require_extension
 
 SPACE = {"stride": [0.2, 0.3], "controller": ["ct", "pd"]}
 FIXED = {"n_steps": 1, "judge": "sagittal"}  # the thesis's planar criterion; 3-D below
@@ -255,16 +256,11 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
 
 
 def test_the_engine_parameter_runs_the_python_reference_with_the_same_rows():
-    import os
-
     import numpy as np
 
     from biped_pin.sim import native
 
-    if native.extension() is None:  # auto would be the Python loop too: nothing to compare
-        if os.environ.get("CI"):
-            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
-        pytest.skip("the biped-pin-native extension is not installed")
+    require_extension(native.extension())  # auto would be the Python loop too: nothing to compare
 
     space = {"stride": [0.2, 0.3], "controller": ["ct", "pid"]}
     py = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "engine": "python"})
@@ -279,17 +275,12 @@ def test_the_engine_parameter_runs_the_python_reference_with_the_same_rows():
 def test_a_floating_robots_sweep_runs_the_engine_it_is_given():
     """The engine parameter reaches the constrained plant: the compiled and the Python
     loops give the same rows; the thesis robot's closed form is refused, row by row."""
-    import os
-
     import numpy as np
 
     pytest.importorskip("example_robot_data")
     from biped_pin.sim import native_constrained
 
-    if native_constrained.extension() is None:
-        if os.environ.get("CI"):
-            pytest.fail("the biped-pin-native extension is not installed; scripts/test builds it")
-        pytest.skip("the biped-pin-native extension is not installed")
+    require_extension(native_constrained.extension())
     space = {"robot": ["talos_legs"], "engine": ["python", "compiled", "closed-form"]}
     rows = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1}).set_index("engine")
     assert rows.loc["python", "verdict"] == rows.loc["compiled", "verdict"] == "walks"

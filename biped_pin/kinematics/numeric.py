@@ -110,13 +110,16 @@ def solve_numeric_ik(robot: pin.RobotWrapper, tasks: Sequence[Task], q_init: Arr
         dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(J.shape[0]), E)
         q = pin.integrate(m, q, dq)
         q[finite] = np.clip(q[finite], lo[finite], hi[finite])
-    raise UnreachableTarget(
-        f"numerical IK did not reach its targets in {max_iter} iterations: task {worst[1]!r} still misses by "
-        f"{worst[0]:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a joint limit"
-    )
+    raise _unreachable(max_iter, worst[1], worst[0], tol)
 
 
-def _compiled_ik():
+def _unreachable(max_iter: int, task: str, error: float, tol: float) -> UnreachableTarget:
+    return UnreachableTarget(
+        f"numerical IK did not reach its targets in {max_iter} iterations: task {task!r} still misses by "
+        f"{error:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a joint limit")
+
+
+def compiled_ik():
     """The extension's IK module, or None when it is not installed or built for another Pinocchio."""
     try:
         from biped_pin_native import ik
@@ -140,7 +143,7 @@ def solve_numeric_ik_sequence(robot: pin.RobotWrapper, task_lists: Sequence[Sequ
         UnreachableTarget: A sample did not converge (as :func:`solve_numeric_ik`).
         InvalidInput: ``compiled=True`` without the extension, or task lists of other shapes.
     """
-    ext = _compiled_ik() if compiled is not False else None
+    ext = compiled_ik() if compiled is not False else None
     if compiled and ext is None:
         raise InvalidInput("compiled = True: the biped-pin-native extension is not installed (pip install ./native) "
                            "or not built for this pin")
@@ -178,10 +181,7 @@ def solve_numeric_ik_sequence(robot: pin.RobotWrapper, task_lists: Sequence[Sequ
                                                    float(tol), int(max_iter), float(damping))
     if failed >= 0:
         t = task_lists[failed][slot]
-        raise UnreachableTarget(
-            f"numerical IK did not reach its targets in {max_iter} iterations: task {t.name or t.frame or t.kind!r} "
-            f"still misses by {error:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a "
-            "joint limit")
+        raise _unreachable(max_iter, t.name or t.frame or t.kind, error, tol)
     return np.asarray(Q)
 
 
@@ -238,5 +238,5 @@ def numeric_ik(name: str):
     raise InvalidInput(f"ik = {name!r}, expected 'dls' or 'pink'")
 
 
-__all__ = ["Task", "numeric_ik", "single_support_tasks", "solve_numeric_ik", "solve_numeric_ik_sequence",
+__all__ = ["Task", "compiled_ik", "numeric_ik", "single_support_tasks", "solve_numeric_ik", "solve_numeric_ik_sequence",
            "task_errors", "thesis_tasks"]
