@@ -25,7 +25,7 @@ from biped_pin import load_robot, walk  # noqa: E402
 from biped_pin.gait.engine import plan  # noqa: E402
 from biped_pin.sim import native_constrained  # noqa: E402
 from biped_pin.sim.constrained import simulate_biped  # noqa: E402
-from biped_pin.sim.plant import ConstrainedPlant  # noqa: E402
+from biped_pin.sim.held import ConstrainedPlant  # noqa: E402
 
 N_STEPS = 4
 

@@ -105,7 +105,7 @@ def mujoco_runner(jt):
 def main() -> None:
     from biped_pin import walk
     from biped_pin.sim import native
-    from biped_pin.sim.plant import WeldedPlant
+    from biped_pin.sim.held import WeldedPlant
 
     robot = load_robot()
     refs, jt = thesis_step(robot)

@@ -9,7 +9,7 @@ pytest.importorskip("example_robot_data")
 
 from biped_pin import InvalidParameter, load_robot, walk  # noqa: E402
 from biped_pin.sim.contact_floating import FloatingContactPlant, StateMap  # noqa: E402
-from biped_pin.sim.plant import get_plant  # noqa: E402
+from biped_pin.sim.factory import get_plant  # noqa: E402
 
 
 @pytest.fixture(scope="module")

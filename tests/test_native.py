@@ -14,8 +14,8 @@ from biped_pin.control.gains import effective_inertia
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.engine import walk
 from biped_pin.sim import native
+from biped_pin.sim.held import WeldedPlant
 from biped_pin.sim.motor import IdealActuators, Motor, MotorBank
-from biped_pin.sim.plant import WeldedPlant
 from biped_pin.sim.welded import simulate_step, thesis_step
 from tests.helpers import require_extension
 
@@ -183,7 +183,7 @@ def test_the_floating_logs_kinematics_compiled_are_pinocchios_per_sample():
     from biped_pin import load_robot
     from biped_pin.gait.engine import plan
     from biped_pin.gait.record import floating_kinematics
-    from biped_pin.sim.plant import get_plant
+    from biped_pin.sim.factory import get_plant
 
     talos = load_robot("talos_legs")
     phases, _ = plan(talos, 1)

@@ -14,7 +14,7 @@ from biped_pin.errors import InvalidParameter
 from biped_pin.gait.engine import walk
 from biped_pin.robot.registry import load_robot
 from biped_pin.sim import native_constrained
-from biped_pin.sim.plant import ConstrainedPlant
+from biped_pin.sim.held import ConstrainedPlant
 
 pytest.importorskip("example_robot_data")
 pytest.importorskip("qpsolvers")

@@ -28,8 +28,9 @@ from biped_pin.gait.verdict import Criteria
 from biped_pin.gait.welded import plan_welded
 from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 from biped_pin.robot.interface import Biped
+from biped_pin.sim.factory import default_plant, get_plant
 from biped_pin.sim.motor import MotorBank
-from biped_pin.sim.plant import PlannedPhase, Plant, default_plant, get_plant
+from biped_pin.sim.plant import PlannedPhase, Plant
 
 MAX_STEPS = 200
 """The most steps one walk takes unless ``max_steps`` says otherwise (a thesis
@@ -75,7 +76,7 @@ def walk(
             posture, n_steps - 1 middle steps, and a final step back to it.
         gait: The walk's parameters (:func:`default_gait` when omitted).
         controller: A law, or the short name of a default one (:data:`CONTROLLERS`).
-        plant: The simulated robot: a name of :data:`biped_pin.sim.plant.PLANTS`
+        plant: The simulated robot: a name of :data:`biped_pin.sim.factory.PLANTS`
             or a plant; the robot's default (``"welded"`` for the thesis robot,
             ``"constrained"`` for a floating base) when omitted.
         motors: The actuators (Table 4.1 for the thesis robot when omitted).

@@ -62,7 +62,8 @@ def exciting_log(robot, duration: float = 10.0, controller: str = "ct", seed: in
     from biped_pin.control.gains import thesis_controllers
     from biped_pin.gait.record import build_log
     from biped_pin.gait.verdict import Criteria
-    from biped_pin.sim.plant import PlannedPhase, WeldedPlant
+    from biped_pin.sim.held import WeldedPlant
+    from biped_pin.sim.plant import PlannedPhase
 
     ref = fourier_reference(robot.q0, duration, dt, seed=seed, amplitude=amplitude)
     phase = PlannedPhase(1, "ss-right", "first", 0.0, ref, np.zeros((ref.time.size, 3)))

@@ -59,7 +59,7 @@ def _choices(name: str) -> list[str] | None:
 
         return list(PLANNERS)
     if name == "plant":
-        from biped_pin.sim.plant import CONTACT_PLANTS, PLANTS
+        from biped_pin.sim.factory import CONTACT_PLANTS, PLANTS
 
         return [*PLANTS, *CONTACT_PLANTS]
     if name == "engine":
@@ -193,11 +193,11 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
             if robot.base == "welded" else sample["controller"]
         plant = sample.get("plant")
         if "engine" in sample and robot.base == "welded" and plant in (None, "welded"):
-            from biped_pin.sim.plant import WeldedPlant
+            from biped_pin.sim.held import WeldedPlant
 
             plant = WeldedPlant(str(sample["engine"]))  # the welded plant's loop: compiled or the Python reference
         elif "engine" in sample and robot.base == "floating" and plant in (None, "constrained"):
-            from biped_pin.sim.plant import ConstrainedPlant
+            from biped_pin.sim.held import ConstrainedPlant
 
             plant = ConstrainedPlant(friction=float(sample.get("friction", 1.0)), engine=str(sample["engine"]))
         with np.errstate(all="ignore"):
