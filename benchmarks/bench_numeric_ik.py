@@ -15,7 +15,8 @@ import pinocchio as pin
 from biped_pin import load_robot
 from biped_pin.errors import BipedError
 from biped_pin.gait.engine import plan
-from biped_pin.kinematics.numeric import Task, numeric_ik
+from biped_pin.kinematics.providers import numeric_ik
+from biped_pin.kinematics.tasks import Task
 
 
 def tasks_of(b, q: np.ndarray, stance: str) -> list[Task]:

@@ -28,8 +28,10 @@ from numpy.typing import NDArray
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.params import WalkGait
 from biped_pin.gait.state_machine import STEP_STATES, SWAP_STATES, StepStateMachine
-from biped_pin.kinematics.numeric import Task, numeric_ik, solve_numeric_ik_sequence
+from biped_pin.kinematics.numeric import solve_numeric_ik_sequence
+from biped_pin.kinematics.providers import numeric_ik
 from biped_pin.kinematics.rates import motion_rates
+from biped_pin.kinematics.tasks import Task
 from biped_pin.planners import line, observer_gains, plan_cog_x, state_feedback_gains
 from biped_pin.planners.lipm import SpringFootPendulum
 from biped_pin.planners.trajectories import swing_height

@@ -1,6 +1,6 @@
 """Numerical IK through pink (task-based differential IK on Pinocchio, a QP per iteration).
 
-The same :class:`~biped_pin.kinematics.numeric.Task` list as the damped least
+The same :class:`~biped_pin.kinematics.tasks.Task` list as the damped least
 squares of :mod:`biped_pin.kinematics.numeric`, solved by pink: each task a
 weighted pink task (a frame's placement or the CoM), the model's joint limits as
 the QP's inequality constraints, DAQP as the solver. Iterates full steps
@@ -16,7 +16,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from biped_pin.errors import ModelLoadError, UnreachableTarget
-from biped_pin.kinematics.numeric import Task, task_errors
+from biped_pin.kinematics.tasks import Task, task_errors
 
 Array = NDArray[np.float64]
 

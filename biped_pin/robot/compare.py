@@ -11,7 +11,8 @@ import numpy as np
 import pinocchio as pin
 
 from biped_pin.errors import UnreachableTarget
-from biped_pin.kinematics.numeric import single_support_tasks, solve_numeric_ik
+from biped_pin.kinematics.numeric import solve_numeric_ik
+from biped_pin.kinematics.tasks import single_support_tasks
 from biped_pin.robot.interface import Biped
 from biped_pin.robot.registry import load_robot
 
