@@ -90,7 +90,7 @@ def talos_supports(n_steps: int = 4, length: float = 0.2, ss: float = 1.0, ds: f
 
     from biped_pin import load_robot
     from biped_pin.planners.footsteps import Footstep, straight, timeline
-    from biped_pin.robot.compare import com_height
+    from biped_pin.robot.pendulum import com_height
 
     b = load_robot("talos_legs")
     d = b.model.createData()

@@ -9,7 +9,7 @@ from biped_pin import UnreachableTarget
 from biped_pin.kinematics.closed_form import solve_ik
 from biped_pin.kinematics.numeric import solve_numeric_ik
 from biped_pin.kinematics.tasks import single_support_tasks, thesis_tasks
-from biped_pin.robot.compare import com_height
+from biped_pin.robot.pendulum import com_height
 from biped_pin.robot.registry import load_robot as load_biped
 from tests.helpers import require_extension
 

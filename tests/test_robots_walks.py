@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from biped_pin.gait.params import FLOATING_GAIT
-from biped_pin.robot.compare import com_height, compare, derived_pendulum
+from biped_pin.robot.compare import compare
+from biped_pin.robot.pendulum import com_height, derived_pendulum
 from biped_pin.robot.registry import load_robot as load_biped
 
 pytest.importorskip("example_robot_data")

@@ -28,6 +28,7 @@ from biped_pin.gait.verdict import Criteria
 from biped_pin.gait.welded import plan_welded
 from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 from biped_pin.robot.interface import Biped
+from biped_pin.robot.pendulum import derived_pendulum
 from biped_pin.sim.factory import default_plant, get_plant
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.plant import PlannedPhase, Plant
@@ -170,8 +171,6 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
         phases = plan_welded(robot, machine, g, 1e-3 if dt is None else dt,  # type: ignore[arg-type]
                              pend, poles, observer_poles, planner)
     else:
-        from biped_pin.robot.compare import derived_pendulum
-
         pend = derived_pendulum(robot) if pendulum is None else pendulum  # type: ignore[arg-type]
         phases = plan_floating(robot, machine, g, 0.01 if dt is None else dt, pend, poles, observer_poles, planner,
                                footsteps)

@@ -35,7 +35,7 @@ from biped_pin.kinematics.tasks import Task
 from biped_pin.planners import line, observer_gains, plan_cog_x, state_feedback_gains
 from biped_pin.planners.lipm import SpringFootPendulum
 from biped_pin.planners.trajectories import swing_height
-from biped_pin.robot.compare import com_height
+from biped_pin.robot.pendulum import com_height
 from biped_pin.sim.plant import PlannedPhase
 from biped_pin.sim.welded import JointTrajectory
 

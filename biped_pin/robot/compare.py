@@ -1,5 +1,6 @@
-"""The registry's bipeds beside the thesis robot: CoM height, leg length, derived
-pendulum, kinematic stride limit and the comparison table (docs/robots.md).
+"""The registry's bipeds beside the thesis robot: leg length, kinematic stride
+limit and the comparison table (docs/robots.md); the CoM height and the derived
+pendulum are :mod:`biped_pin.robot.pendulum`'s.
 """
 
 from __future__ import annotations
@@ -14,19 +15,8 @@ from biped_pin.errors import UnreachableTarget
 from biped_pin.kinematics.numeric import solve_numeric_ik
 from biped_pin.kinematics.tasks import single_support_tasks
 from biped_pin.robot.interface import Biped
+from biped_pin.robot.pendulum import com_height, derived_pendulum
 from biped_pin.robot.registry import load_robot
-
-
-def com_height(b: Biped) -> float:
-    """Height of the whole-body centre of mass above the right sole at ``q0`` [m]."""
-    m, d = b.robot.model, b.robot.data
-    pin.framesForwardKinematics(m, d, b.q0)
-    c = pin.centerOfMass(m, d, b.q0)
-    if not b.spec.floating:  # the fixed stance foot is left out by Pinocchio; add it
-        from biped_pin.kinematics.forward import com_position
-
-        c = com_position(b.robot, b.q0)
-    return float(c[2] - d.oMf[m.getFrameId(b.spec.right_sole)].translation[2])
 
 
 def leg_length(b: Biped) -> float:
@@ -38,27 +28,6 @@ def leg_length(b: Biped) -> float:
     hip = d.oMi[m.getJointId(b.spec.right_hip)].translation
     sole = d.oMf[m.getFrameId(b.spec.right_sole)].translation
     return float(np.linalg.norm(hip - sole))
-
-
-THESIS_STIFFNESS_RATIO = 1500.0 / (16.5 * 9.8 * 0.75)
-"""Kr / (M g l) of Table 3.1 (12.4): the foot spring relative to the pendulum's
-toppling stiffness. :func:`derived_pendulum` keeps it unless told otherwise."""
-
-
-def derived_pendulum(b: Biped, stiffness_ratio: float = THESIS_STIFFNESS_RATIO, gravity: float = 9.8):
-    """The spring-foot pendulum of section 3.3 for this robot: M its total mass,
-    l its CoM height, J2 its foot link's pitch inertia, Kr = ratio M g l.
-    """
-    from biped_pin.planners import SpringFootPendulum
-
-    m = b.robot.model
-    fid = m.getFrameId(b.spec.right_sole)
-    foot = m.inertias[m.frames[fid].parentJoint]
-    J2 = max(float(foot.inertia[1, 1]), 1e-6)
-    l = com_height(b)
-    M = b.mass
-    return SpringFootPendulum(mass=M, length=l, foot_inertia=J2, spring_stiffness=stiffness_ratio * M * gravity * l,
-                              gravity=gravity)
 
 
 def _reachable(b: Biped, stride: float, height: float) -> bool:
@@ -151,5 +120,4 @@ def comparison_markdown(rows: Sequence[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["THESIS_STIFFNESS_RATIO", "WALKING_DROP", "achievable_stride", "com_height", "compare",
-           "comparison_markdown", "derived_pendulum", "leg_length"]
+__all__ = ["WALKING_DROP", "achievable_stride", "compare", "comparison_markdown", "leg_length"]
