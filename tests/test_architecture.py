@@ -11,13 +11,12 @@ import pytest
 PKG = Path(__file__).resolve().parents[1] / "biped_pin"
 MODULES = {p: ".".join(p.relative_to(PKG.parent).with_suffix("").parts).removesuffix(".__init__")
            for p in PKG.rglob("*.py")}
+PACKAGES = {MODULES[p] for p in MODULES if p.name == "__init__.py"}
 
 
-def _imports(path: Path, top_level_only: bool) -> list[tuple[str, list[str]]]:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    nodes = tree.body if top_level_only else list(ast.walk(tree))
+def _imports(path: Path) -> list[tuple[str, list[str]]]:
     out = []
-    for node in nodes:
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
         if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             out.append((node.module, [a.name for a in node.names]))
         elif isinstance(node, ast.Import):
@@ -31,7 +30,7 @@ def test_modules_are_under_400_lines(path):
 
 
 def test_no_module_imports_another_modules_private_names():
-    bad = [(MODULES[p], mod, n) for p in MODULES for mod, names in _imports(p, False)
+    bad = [(MODULES[p], mod, n) for p in MODULES for mod, names in _imports(p)
            for n in names if n.startswith("_") and not n.startswith("__") and mod.startswith("biped_pin")]
     assert bad == []
 
@@ -40,32 +39,71 @@ def test_nothing_below_the_viewer_and_the_cli_imports_them():
     for p, name in MODULES.items():
         if name.startswith(("biped_pin.viewer", "biped_pin.cli")) or name in ("biped_pin.__main__", "biped_pin.console"):
             continue
-        used = [mod for mod, _ in _imports(p, False)]
+        used = [mod for mod, _ in _imports(p)]
         assert not [m for m in used if m.startswith(("biped_pin.viewer", "biped_pin.cli"))], name
 
 
-def test_no_import_circle_at_module_level():
-    graph = {name: {mod for mod, _ in _imports(p, True) if mod.startswith("biped_pin.") and mod in MODULES.values()}
-             for p, name in MODULES.items()}
-    # A package's __init__ re-exporting its own modules is not a circle of concepts.
-    for name, deps in graph.items():
-        deps.discard(name)
-    state: dict[str, int] = {}
+def _parents(name: str) -> set[str]:
+    parts = name.split(".")
+    return {".".join(parts[:i]) for i in range(1, len(parts))}
+
+
+def _dependencies(path: Path, name: str) -> set[str]:
+    """The package's modules that module ``name`` imports, wherever the import
+    statement is (module level, in a function, under ``if TYPE_CHECKING``): the module
+    named, or the submodule a ``from`` import names, and the packages above it whose
+    ``__init__`` the import runs. The packages above ``name`` itself are not counted:
+    they are loaded before ``name`` is, so a package ``__init__`` importing its own
+    submodules is not a circle. A package's lazily loaded exports (the ``_EXPORTS``
+    table of PEP 562's ``__getattr__``) are imports of that package.
+    """
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if name in PACKAGES else name.rpartition(".")[0]
+    named: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            named.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1])
+                base = f"{up}.{base}" if base else up
+            named.update(f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES.values() else base for a in node.names)
+        elif isinstance(node, ast.AnnAssign | ast.Assign) and isinstance(node.value, ast.Dict):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            if any(isinstance(n, ast.Name) and n.id == "_EXPORTS" for n in targets):
+                named.update(v.value for v in node.value.values if isinstance(v, ast.Constant))
+    deps = set()
+    for module in named & set(MODULES.values()):
+        deps.add(module)  # what the statement names, even a package above this module
+        deps.update(_parents(module) - _parents(name))  # what Python loads on the way there
+    deps.discard(name)
+    return deps
+
+
+def _import_circles() -> list[list[str]]:
+    graph = {name: _dependencies(p, name) for p, name in MODULES.items()}
+    circles, state = [], {}
 
     def visit(n: str, stack: list[str]) -> None:
         state[n] = 1
-        for m in graph.get(n, ()):
-            if m.startswith(n + "."):
-                continue  # a package importing its own submodule
+        for m in sorted(graph[n]):
             if state.get(m) == 1:
-                raise AssertionError(f"import circle: {' -> '.join([*stack, n, m])}")
-            if state.get(m) is None:
+                circles.append([*stack[stack.index(m):], n, m])  # m is on the path to n
+            elif state.get(m) is None:
                 visit(m, [*stack, n])
         state[n] = 2
 
-    for n in graph:
+    for n in sorted(graph):
         if n not in state:
             visit(n, [])
+    return circles
+
+
+def test_no_import_circle_at_any_level():
+    # Function-level imports count: a circle only postponed to run time is still one.
+    circles = _import_circles()
+    assert not circles, "import circles:\n" + "\n".join(" -> ".join(c) for c in circles)
 
 
 def test_planners_never_import_pinocchio_or_the_rest_of_biped_pin():
