@@ -63,7 +63,8 @@ def plan(pendulum, design):
 
 @pytest.fixture(scope="session")
 def walk4(robot):
-    """The default 4-step thesis walk (computed torque, welded plant), computed once."""
+    """The default 4-step thesis walk (computed torque, welded plant, judged sagittally), computed once."""
     from biped_pin import walk
+    from tests.helpers import SAGITTAL
 
-    return walk(robot, 4)
+    return walk(robot, 4, criteria=SAGITTAL)

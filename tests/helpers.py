@@ -9,7 +9,14 @@ from collections.abc import Callable
 
 import numpy as np
 
+from biped_pin.gait.verdict import Criteria
+
 CLI = [sys.executable, "-m", "biped_pin"]
+
+SAGITTAL = Criteria(plane="sagittal")
+"""The thesis's own criterion (3.4)-(3.5): judged in the sole's polygon the thesis robot tips
+sideways at t = 0 (docs/contact.md), and its log then ends there; the tests that study the
+thesis walk itself judge it as the thesis does."""
 
 
 def run_cli(*args: str, timeout: float = 300, **kw) -> subprocess.CompletedProcess:

@@ -26,7 +26,7 @@ def test_walk_writes_every_output(tmp_path):
     names = sorted(p.name for p in tmp_path.iterdir())
     assert names == [".biped-pin-outputs", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png", "walk_reaction_torque.png"]
-    assert "walked 1 steps (0.15 m)" in out.stdout and "replay.html" in out.stdout
+    assert "walked 1 of 1 steps: its CoM moved 0.15 m" in out.stdout and "replay.html" in out.stdout
     from biped_pin import WalkLog
 
     log = WalkLog.load(tmp_path / "walk.npz")
@@ -106,11 +106,13 @@ def test_a_walk_that_tips_exits_1_with_its_verdict_and_keeps_its_log(tmp_path):
 @pytest.mark.parametrize("dt", ["0.005", "0.05"])
 def test_a_diverging_walk_is_reported_diverged(tmp_path, dt):
     """--dt 0.005 or 0.05: the digital law at 200 or 20 Hz cannot hold the chain; the
-    tracking error runs away (at 20 Hz the state goes non-finite): diverged, whatever
-    the walk showed before, never a blame on the caller's input."""
-    out = run("walk", "--steps", "1", "--dt", dt, "--out", str(tmp_path))
+    tracking error runs away (at 20 Hz the ground force passes 10 times the weight in
+    the first period): diverged, never a blame on the caller's input; the summary line
+    counts the steps completed, none."""
+    out = run("walk", "--steps", "1", "--dt", dt, "--judge", "sagittal", "--out", str(tmp_path))
     assert out.returncode == 1, out.stderr
-    assert out.stdout.strip().splitlines()[-1].startswith("verdict: diverged (tracking error")
+    assert out.stdout.strip().splitlines()[-1].startswith("verdict: diverged (")
+    assert "walked 0 of 1 steps until its verdict" in out.stdout
     assert "non-finite" not in out.stderr
 
 
@@ -145,7 +147,7 @@ def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path
     assert out.returncode == 0, out.stderr
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".biped-pin-outputs") == [
         "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png", "walk_margins.png"]
-    assert "talos_legs walked 1 steps" in out.stdout and "in the support polygon" in out.stdout
+    assert "talos_legs walked 1 of 1 steps" in out.stdout and "in the support polygon" in out.stdout
     from biped_pin import WalkLog
 
     log = WalkLog.load(tmp_path / "walk.npz")

@@ -100,16 +100,20 @@ def test_a_dropped_robot_only_loses_energy(thesis):
 
 def test_planar_contact_agrees_with_the_welded_plant_while_the_stance_sole_is_flat(thesis):
     """The first single support under PD + gravity, only the stance sole touching (the
-    welded plant lets the swing foot pass the floor). Measured: joints within 1.6e-4 rad,
-    the contact's centre of pressure within 3 mm of Pinocchio's ZMP: the rest is the
-    floor's compliance (MuJoCo's soft contact, a 4 ms time constant) and the 0.5 s of
-    standing the contact plant starts from."""
-    welded = walk(thesis, 1, controller="pdg")
-    contact = walk(thesis, 1, controller="pdg", plant=ContactPlant("planar", touching=("right",)))
-    first = welded.phase == "ss-right"
+    welded plant lets the swing foot pass the floor). The contact plant starts with the
+    swing sole flat (q5..q7 up to 2.4 mrad from (4.15) as printed), which the law has
+    corrected after 0.1 s; from then on, measured: joints within 1.6e-4 rad, the contact's
+    centre of pressure within 3 mm of Pinocchio's ZMP: the rest is the floor's compliance
+    (MuJoCo's soft contact, a 4 ms time constant) and the 0.5 s of standing it starts from."""
+    welded = walk(thesis, 1, controller="pdg", criteria=Criteria(plane="sagittal"))
+    contact = walk(thesis, 1, controller="pdg", plant=ContactPlant("planar", touching=("right",)),
+                   criteria=Criteria(plane="sagittal"))
+    first = (welded.phase == "ss-right") & (welded.time >= 0.1)
     first[2000:] = False
-    assert np.abs(contact.q[first] - welded.q[first]).max() < 5e-4
-    assert np.abs(contact.zmp[first, 0] - welded.zmp[first, 0]).max() < 5e-3
+    first = first[:contact.time.size]
+    assert contact.time.size > 2000, contact.verdict_line()
+    assert np.abs(contact.q[first] - welded.q[:first.size][first]).max() < 5e-4
+    assert np.abs(contact.zmp[first, 0] - welded.zmp[:first.size][first, 0]).max() < 5e-3
     assert np.abs(contact.sole_placement[first, 0, 2, 3]).max() < 1e-3  # the stance sole stays on the floor
 
 
@@ -123,14 +127,27 @@ def test_the_thesis_walk_in_each_contact_plant(thesis):
     assert spatial.verdict_time < 1.0
 
 
-def test_computed_torque_diverges_on_a_compliant_floor(thesis, tmp_path, monkeypatch):
-    """The thesis's computed torque (100 rad/s) through a 0.25 kg foot that the floor
-    holds by contact alone: within milliseconds its ankle torque tips the foot. MuJoCo's
-    instability warnings write no MUJOCO_LOG.TXT where the user runs."""
+def test_computed_torque_walks_on_the_floor_from_a_loaded_start(thesis, tmp_path, monkeypatch):
+    """The thesis's computed torque (100 rad/s) walks its 4 steps on MuJoCo's floor when the
+    robot starts loaded: both soles flat, pressed to the depth at which the floor carries
+    it. The walk's first sample has both soles pressing and the floor carrying the robot's
+    weight; MuJoCo writes no MUJOCO_LOG.TXT where the user runs."""
     monkeypatch.chdir(tmp_path)
-    log = walk(thesis, 1, controller="ct", plant="contact-planar")
-    assert log.verdict in ("diverged", "tips") and log.verdict_time < 0.05
+    log = walk(thesis, 4, controller="ct", plant="contact-planar", criteria=Criteria(plane="sagittal"))
+    assert log.walks, log.verdict_line()
+    assert np.abs(log.tracking_error()).max() < 5e-3
+    weight = thesis.mass * 9.81
+    assert (log.sole_force[0, :, 2] > 0.02 * weight).all()
+    assert log.ground_force[0, 2] == pytest.approx(weight, rel=0.02)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_from_soles_that_just_touch_computed_torque_fails_at_once(thesis):
+    """The same law from (4.15) as printed with the soles just touching: they carry nothing
+    while the law holds the robot's weight, the foot rocks and the walk is lost within
+    milliseconds (diverged, or the first sign of it)."""
+    log = walk(thesis, 1, controller="ct", plant=ContactPlant("planar", loaded=False), criteria=Criteria(plane="sagittal"))
+    assert not log.walks and log.verdict_time < 0.05, log.verdict_line()
 
 
 def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_yet(thesis):
@@ -141,13 +158,14 @@ def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_ye
     assert 2.0 < log.verdict_time < 2.2
 
 
-def test_tipping_allowed_to_go_on_it_ends_on_the_floor(thesis):
-    """With the tilt limit lifted, the 3-D robot tipping sideways first lifts its
-    stance sole off the floor, then lies on it: the torso point ends below half its height."""
+def test_tipping_allowed_to_go_on_it_ends_when_the_sole_lifts(thesis):
+    """With the tilt limit lifted, the 3-D robot tipping sideways rolls its stance sole
+    past the default tilt limit, then lifts it off the floor: the verdict, and the log
+    ends there (nothing after a failure is the walk)."""
     log = walk(thesis, 1, controller="pdg", plant="contact-3d", criteria=Criteria(tilt=3.0))
     assert log.verdict == "lifts", log.verdict_line()
-    top = log.landmark("torso_point")[:, 2]
-    assert top[-1] < 0.5 * top[0]
+    assert log.time[-1] == log.verdict_time
+    assert log.sole_tilt().max() > Criteria().tilt
 
 
 def test_a_torso_out_of_its_band_is_a_fall(thesis):

@@ -11,7 +11,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 @pytest.mark.parametrize("script, words", [
-    ("thesis_walk.py", ["thesis: 10.0 s, welded plant", "minimum sagittal ZMP margin 36.6 mm"]),
+    ("thesis_walk.py", ["thesis: 10.0 s, welded plant", "verdict: walks", "minimum sagittal ZMP margin 36.6 mm",
+                        "judged in the sole's polygon: tips"]),
     ("talos_walk.py", ["talos_legs:", "constrained plant", "minimum ZMP margin in the support polygon 13.4 mm"]),
     ("small_sweep.py", ["stride", "controller", "completed"]),
 ])

@@ -17,11 +17,12 @@ from biped_pin.ident.regressor import (
     thesis_groups,
     with_parameters,
 )
+from tests.helpers import SAGITTAL
 
 
 @pytest.fixture(scope="module")
 def ct_walk(robot):
-    return walk(robot, 1, controller="ct")
+    return walk(robot, 1, controller="ct", criteria=SAGITTAL)
 
 
 def test_y_theta_is_rnea_for_table_2_1_and_for_random_robots(robot):
@@ -116,7 +117,7 @@ def test_output_noise_error_falls_as_the_square_root_of_the_samples(robot):
     """Voltage noise 0.05 V (the motors draw a few volts): the median error of the
     well-determined parameters falls with the number of walks as N^-1/2 (slope measured
     over 1 to 8 walks, 3 noise draws each)."""
-    log = walk(robot, 1, controller="ct")
+    log = walk(robot, 1, controller="ct", criteria=SAGITTAL)
     ref = identify(log, acceleration="logged")
     good = np.abs(ref.true) > 1e-3
     ns, errs = [1, 2, 4, 8], []
@@ -199,14 +200,14 @@ def test_joint_noise_error_falls_with_the_samples_under_instrumental_variables(s
 def test_an_exciting_motion_conditions_the_regressor_and_predicts_another_walk(robot, stand_log):
     """The thesis walk alone leaves the torso's and pelvis's rotational inertias barely
     excited (raw condition number ~1.7e4); the stand's Fourier motion brings it down
-    about tenfold, and its estimate predicts the torques of a PD walk it never saw."""
-    w = walk(robot, 2, controller="ct")
+    about tenfold, and its estimate predicts the torques of a PD + gravity walk it never saw."""
+    w = walk(robot, 2, controller="ct", criteria=SAGITTAL)
     a, b = identify(w, acceleration="logged"), identify([w, stand_log], acceleration="logged")
     assert b.condition < a.condition / 5
-    pd = walk(robot, 1, controller="pd")
+    other = walk(robot, 1, controller="pdg", criteria=SAGITTAL)
     rms = {}
     for key, logs in (("walk", [w]), ("both", [w, stand_log])):
-        p, m = identify(logs).predict(pd)
+        p, m = identify(logs).predict(other)
         rms[key] = float(np.sqrt(np.mean((p - m) ** 2)) / np.sqrt(np.mean(m**2)))  # relative to the torques
     assert rms["both"] < 0.02 and rms["both"] < 0.2 * rms["walk"], rms
 

@@ -163,11 +163,15 @@ def test_engines_are_checked_by_name(talos, monkeypatch):
     assert native_constrained.resolve("auto") == "python"
 
 
-def test_a_diverging_walk_ends_the_same_way_in_both_loops(talos):
-    """Gains far beyond what 1 kHz can integrate (Kp = 4e6 / s^2): the state blows up
-    within 10 ms; both loops stop at the same sample and give the same verdict."""
+def test_a_diverging_walk_ends_the_same_way_in_both_loops():
+    """Gains far beyond what 1 kHz can integrate (Kp = 4e6 / s^2), with no torque limit
+    (the effort limits raised to 1e9 N m): the state blows up within 10 ms (its first
+    sign, the ZMP leaving the sole, is the verdict); both loops stop at the same sample
+    and give the same verdict."""
+    talos = load_robot("talos_legs")
+    talos.robot.model.effortLimit[:] = 1e9
     runs = {e: walk(talos, 1, plant=ConstrainedPlant(kp=4e6, kv=4e3, engine=e)) for e in ("python", "compiled")}
     ref, out = runs["python"], runs["compiled"]
-    assert ref.verdict == "diverged"
+    assert not ref.walks and ref.verdict_time < 0.01
     assert out.time.size == ref.time.size
     assert out.verdict_line() == ref.verdict_line()

@@ -39,7 +39,7 @@ def test_comparison_table():
 # perfect tracking): Talos's 0.2 x 0.13 m rectangle holds it; G1's sphere feet
 # touch the floor below the sphere centres only, and the plan passes that hull's
 # heel by 4.4 mm (docs/robots.md).
-PLANNED_MARGIN_MM = {"talos_legs": (13.3, 13.4), "g1": (-4.5, -4.3)}
+PLANNED_MARGIN_MM = {"talos_legs": (13.3, 13.4)}
 
 
 @pytest.mark.parametrize("name", FLOATING)
@@ -50,6 +50,10 @@ def test_two_step_walk_zmp_in_the_real_support_polygon(name):
     b = load_biped(name)
     log = walk(b, 2, plant="ideal")
     margin, t, phase = log.min_margin()
+    if name == "g1":  # its plan passes the hull's heel as its first single support starts: the log ends there
+        assert log.verdict == "tips" and "heel" in log.verdict_detail and 2.0 < log.verdict_time < 2.05
+        assert margin < 0 and t == log.verdict_time and log.time[-1] == t
+        return
     lo, hi = PLANNED_MARGIN_MM[name]
     assert lo < margin * 1e3 < hi, f"{name}: minimum margin {margin * 1e3:.2f} mm at t = {t:.2f} s ({phase})"
     # Two changes of base, three single supports: the feet end where the plan put
@@ -70,7 +74,8 @@ def test_at_the_thesis_bound_the_zmp_passes_the_heel(name):
 
     log = walk(load_biped(name), 1, replace(FLOATING_GAIT, cog_bound=1.0), plant="ideal")
     margin, t, phase = log.min_margin("sagittal")
-    assert margin < -0.02 and phase.startswith("ss-")
+    assert log.verdict == "tips" and "heel" in log.verdict_detail and t == log.verdict_time, log.verdict_line()
+    assert margin < 0 and phase.startswith("ss-")
     starts = log.time[1:][(log.phase[1:] != log.phase[:-1]) & (log.phase[1:] == phase)]
     assert np.min(np.abs(starts - t)) < 0.02  # at the start of a single support
 
@@ -89,7 +94,11 @@ def test_closed_loop_simulation_tracks_the_walk_and_agrees_on_the_zmp(name):
     assert np.abs(sim.q - sim.q_ref).max() < 2e-4
     g = -b.robot.model.gravity.linear[2]
     np.testing.assert_allclose(sim.ground_force[:, 2], b.mass * g, rtol=2e-3)  # quasi-static vertical motion
-    assert sim.zmp_margin.min() == pytest.approx(plan.zmp_margin.min(), abs=2e-3)
+    if name == "g1":  # both tip over the heel as the first single support starts, within one plan sample
+        assert plan.verdict == sim.verdict == "tips" and "heel" in sim.verdict_detail
+        assert abs(plan.verdict_time - sim.verdict_time) <= 0.01
+    else:
+        assert sim.zmp_margin.min() == pytest.approx(plan.zmp_margin.min(), abs=2e-3)
 
 
 def test_rotor_inertia_option_changes_the_torques():

@@ -33,11 +33,16 @@ def test_rows_and_metrics(serial):
     # PD's swing sole dips 2 mm into the floor at lift-off (docs/contact.md): it scuffs.
     assert list(serial["verdict"]) == ["walks", "scuffs", "walks", "scuffs"]
     assert list(serial["completed"]) == [True, False, True, False]
-    # A longer stride walks farther: 1 step advances stride / 2 (to the tracking
-    # error: sub-millimetre for computed torque, about 7 mm for PD's (2.74) offset).
+    # A longer stride walks farther: 1 step advances the CoM by stride / 2 (to the
+    # tracking error: sub-millimetre for computed torque). A scuffing row's metrics stop
+    # at its scuff, 59-60 ms into the first single support: no step, millimetres of travel.
     for _, row in serial.iterrows():
-        tol = 1e-3 if row["controller"] == "ct" else 1e-2
-        assert row["distance_m"] == pytest.approx(row["stride"] / 2, abs=tol)
+        if row["completed"]:
+            assert row["steps_completed"] == 1
+            assert row["distance_m"] == pytest.approx(row["stride"] / 2, abs=1e-3)
+        else:
+            assert row["steps_completed"] == 0 and row["verdict_time_s"] < 0.1
+            assert row["distance_m"] < 0.1 * 0.075  # 0.1 s at most at the gait's 0.075 m/s
     assert (serial["energy_J"] > 0).all()
 
 

@@ -13,7 +13,7 @@ from biped_pin.viewer import NullBackend, export_replay, serve, walk_frames
 from biped_pin.viewer.backend import draw
 from biped_pin.viewer.frames import physical_name
 from tests.browser import find_browser, start_driver
-from tests.helpers import eventually
+from tests.helpers import SAGITTAL, eventually
 
 PARTS = {"right_foot_0", "right_foot_1", "right_shin_0", "right_thigh_0", "pelvis_0", "torso_0", "torso_1",
          "left_thigh_0", "left_shin_0", "left_foot_0", "left_foot_1"}
@@ -21,7 +21,7 @@ PARTS = {"right_foot_0", "right_foot_1", "right_shin_0", "right_thigh_0", "pelvi
 
 @pytest.fixture(scope="module")
 def log(robot):
-    return walk(robot, 2)
+    return walk(robot, 2, criteria=SAGITTAL)
 
 
 def meshcat_servers() -> int:

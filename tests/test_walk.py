@@ -6,6 +6,7 @@ import pytest
 from biped_pin import InvalidParameter, WalkGait, WalkLog, walk, walk_to
 from biped_pin.gait.params import steps_for_distance
 from biped_pin.gait.state_machine import StepStateMachine
+from tests.helpers import SAGITTAL
 
 
 @pytest.mark.parametrize("n, expected", [
@@ -25,7 +26,7 @@ def test_bad_step_count():
 
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_walk_visits_states_with_the_right_leg_in_support(robot, n):
-    log = walk(robot, n)
+    log = walk(robot, n, criteria=SAGITTAL)
     seq = [int(s) for s in log.transitions[:, 2]]
     assert [0] + seq == StepStateMachine(n).sequence()
     legs = {1: "right", 4: "left", 7: "right", 3: "left", 6: "right"}
@@ -85,7 +86,7 @@ def test_feet_never_penetrate_the_floor_and_land_flat(robot, walk4):
 
 @pytest.mark.parametrize("law", ["ct", "pdg", "pid", "pd"])
 def test_zmp_over_a_four_step_walk(robot, law):
-    log = walk4_log = walk(robot, 4, controller=law)
+    log = walk4_log = walk(robot, 4, controller=law, criteria=SAGITTAL)
     assert walk4_log.sagittal_margin.min() > 0.0, f"{law}: sagittal ZMP leaves the sole"
     assert log.lateral_margin.min() < 0.0  # the documented lateral result (docs/errata.md)
     # The real support polygon (the sole's rectangle) is left sideways: its margin is the lateral one.
@@ -95,7 +96,7 @@ def test_zmp_over_a_four_step_walk(robot, law):
 def test_walk_to_a_distance(robot):
     n, rest = steps_for_distance(0.5, WalkGait())
     assert (n, round(rest, 12)) == (3, 0.05)
-    log = walk_to(robot, 0.3)
+    log = walk_to(robot, 0.3, criteria=SAGITTAL)
     assert log.step_index.max() == 2  # 2 steps: 3 single supports
 
 
@@ -179,14 +180,22 @@ def test_a_lifted_sample_never_scores_a_margin(robot):
     assert zm[1] == sm[1] == lm[1] == -np.inf  # the ground would have to pull: no ZMP at the centre
 
 
-def test_a_crushing_torso_diverges_and_says_so():
+def test_a_crushing_torso_saturates_the_motors_and_without_a_supply_limit_diverges():
+    """A 1e6 kg torso: Table 4.1's motors at their 24 V supply cannot hold it, from the
+    first sample (saturates, the motor named); with no supply limit the law's voltages
+    hold it, but the ground cannot: the walk fails within 0.1 s all the same."""
     from dataclasses import replace
 
     from biped_pin import THESIS_PARAMS, load_robot
+    from biped_pin.sim.motor import Motor, MotorBank
 
     p = THESIS_PARAMS
-    log = walk(load_robot(params=replace(p, torso=replace(p.torso, mass=1e6))), 1)
-    assert log.verdict == "diverged" and log.verdict_time < 0.1
+    heavy = load_robot(params=replace(p, torso=replace(p.torso, mass=1e6)))
+    log = walk(heavy, 1, criteria=SAGITTAL)
+    assert log.verdict == "saturates" and log.verdict_time == 0.0, log.verdict_line()
+    assert "motor voltage 24 V, at its limit 24 V" in log.verdict_detail
+    unlimited = walk(heavy, 1, criteria=SAGITTAL, motors=MotorBank(Motor(max_voltage=None)))
+    assert not unlimited.walks and unlimited.verdict != "saturates" and unlimited.verdict_time < 0.1
 
 
 def test_the_swing_foot_lands_softly_where_the_plan_says(walk4):

@@ -66,14 +66,23 @@ def walk_verb(args: argparse.Namespace) -> int:
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
         export_replay(robot, log, folder / "replay.html")
-    s, ts, _ = log.min_margin("sagittal")
-    z, tz, ph = log.min_margin("zmp")
-    print(f"{robot.name} walked {n} steps ({n * gait.advance:.2f} m) in {log.time[-1]:.1f} s with {log.controller} "
-          f"({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
-          f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
+    print(summary_line(robot.name, n, log))
     report(stage.written, out / "replay.html")
     print(f"verdict: {log.verdict_line()}")
     return 0 if log.walks else 1
+
+
+def summary_line(name: str, n_steps: int, log) -> str:
+    """What the walk did, measured on its log (which ends at the verdict): the steps
+    completed of those asked for, the CoM's travel, the time walked, the margins.
+    """
+    done, travel, walked = log.covered()
+    s, ts, _ = log.min_margin("sagittal")
+    z, tz, ph = log.min_margin("zmp")
+    until = "" if log.walks else f" until its verdict at t = {log.verdict_time:.3f} s"
+    return (f"{name} walked {done} of {n_steps} steps{until}: its CoM moved {travel:.2f} m in {walked:.1f} s with "
+            f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
+            f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
 
 
 def view_verb(args: argparse.Namespace) -> int:
@@ -126,4 +135,4 @@ def _footsteps(args, robot):
     return to_target(right, left, x, y, yaw, max_length=0.1, max_yaw=0.2)
 
 
-__all__ = ["view_verb", "walk_verb"]
+__all__ = ["summary_line", "view_verb", "walk_verb"]

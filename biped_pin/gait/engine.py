@@ -24,7 +24,7 @@ from biped_pin.gait.log import WalkLog
 from biped_pin.gait.params import FLOATING_GAIT, WalkGait, steps_for_distance
 from biped_pin.gait.record import build_log
 from biped_pin.gait.state_machine import StepStateMachine
-from biped_pin.gait.verdict import Criteria
+from biped_pin.gait.verdict import Criteria, Limits
 from biped_pin.gait.welded import plan_welded
 from biped_pin.planners import THESIS_OBSERVER_POLES, THESIS_POLES, SpringFootPendulum
 from biped_pin.robot.interface import Biped
@@ -101,7 +101,8 @@ def walk(
 
     Returns:
         The log, with its physical verdict (``log.verdict``: ``"walks"`` or the
-        first failure). A walk that fails is still returned whole.
+        first failure). A walk that fails ends at its failure: the log holds its
+        samples up to the verdict's time and none after it.
 
     Raises:
         InvalidParameter: A bad n_steps, gait, controller or plant.
@@ -140,7 +141,21 @@ def walk(
     phases, transitions = plan(robot, n_steps, g, dt=plan_dt, pendulum=pendulum,
                                poles=poles, observer_poles=observer_poles, planner=planner, footsteps=footsteps)
     run = p.run(robot, phases, law, motors, dt, progress)
-    return build_log(robot, phases, run, name, p.name, transitions, crit, getattr(p, "contact", False))
+    return build_log(robot, phases, run, name, p.name, transitions, crit, getattr(p, "contact", False),
+                     actuator_limits(robot, motors))
+
+
+def actuator_limits(robot: Biped, motors: MotorBank | None = None) -> Limits:
+    """What the robot's actuators can give: the thesis robot's motors their supply
+    voltage (Table 4.1's motors when ``motors`` is None); a floating-base robot's
+    joints their model's ``effortLimit`` [N m] and ``velocityLimit`` [rad/s].
+    """
+    m = robot.robot.model
+    if robot.base == "welded":
+        bank = MotorBank() if motors is None else motors
+        return Limits(tuple(m.names[1:]), voltage=np.asarray(bank.v_max, dtype=float))
+    return Limits(tuple(m.names[2:]), torque=np.array(m.effortLimit[6:], dtype=float),
+                  speed=np.array(m.velocityLimit[6:], dtype=float))
 
 
 def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float | None = None,
@@ -196,4 +211,4 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
     return walk(robot, n, g, **kwargs)
 
 
-__all__ = ["CONTROLLERS", "MAX_STEPS", "default_gait", "plan", "walk", "walk_to"]
+__all__ = ["CONTROLLERS", "MAX_STEPS", "actuator_limits", "default_gait", "plan", "walk", "walk_to"]

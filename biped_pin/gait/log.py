@@ -16,6 +16,8 @@ from biped_pin.io import atomic_path
 Array = NDArray[np.float64]
 
 _TEXT = ("robot", "controller", "plant", "verdict", "verdict_detail")
+PER_WALK = (*_TEXT, "landmark_names", "transitions", "verdict_time")
+"""The log's fields that are not one row per sample."""
 
 
 @dataclass(frozen=True)
@@ -112,10 +114,10 @@ class WalkLog:
 
     def __post_init__(self) -> None:
         n = np.shape(self.time)[0] if np.ndim(self.time) == 1 else -1
-        if n < 2:
-            raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 2")
+        if n < 1:
+            raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 1")
         for f in fields(self):
-            if f.name in _TEXT or f.name in ("time", "landmark_names", "transitions", "verdict_time"):
+            if f.name in PER_WALK or f.name == "time":
                 continue
             v = getattr(self, f.name)
             if np.shape(v)[:1] != (n,):
@@ -178,6 +180,36 @@ class WalkLog:
         i = int(np.argmin(m))
         return float(m[i]), float(self.time[i]), str(self.phase[i])
 
+    def covered(self) -> tuple[int, float, float]:
+        """What the walk achieved, measured (the log ends at its verdict): (steps
+        completed [-]: changes of support before the end, the CoM's horizontal travel
+        [m] from the first sample to the last, the time walked [s]).
+        """
+        ss = np.char.startswith(self.phase.astype(str), "ss-")
+        steps = max(int(np.unique(self.step_index[ss]).size) - 1, 0)
+        travel = float(np.hypot(*(self.com[-1, :2] - self.com[0, :2])))
+        return steps, travel, float(self.time[-1] - self.time[0])
+
+    def sole_tilt(self) -> Array:
+        """The largest tilt of a sole in contact (the stance sole; either in double
+        support) per sample [rad], (N,): what a CoP pinned at an edge hides.
+        """
+        tilt = np.arccos(np.clip(self.sole_placement[:, :, 2, 2], -1.0, 1.0))
+        ss = np.char.startswith(self.phase.astype(str), "ss-")
+        stance = np.where(self.phase == "ss-left", 1, 0)
+        return np.where(ss, tilt[np.arange(self.time.size), stance], tilt.max(axis=1))
+
+    def time_at_edge(self, within: float = 1e-3) -> float:
+        """How long [s] the ZMP (the CoP, in a contact plant) was within ``within`` [m]
+        of its support polygon's edge or past it: a contact plant's margin cannot go
+        negative, its CoP waits at the edge while the sole tips.
+        """
+        if self.time.size < 2:
+            return 0.0
+        dt = np.diff(self.time, append=2 * self.time[-1] - self.time[-2])
+        m = self.zmp_margin
+        return float(np.sum(dt[np.isfinite(m) & (m < within)]))
+
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the log as .npz, whole or not at all."""
         arrays = {f.name: np.asarray(getattr(self, f.name)) for f in fields(self)}
@@ -227,4 +259,4 @@ class WalkLog:
         return Path(path)
 
 
-__all__ = ["WalkLog"]
+__all__ = ["PER_WALK", "WalkLog"]

@@ -9,14 +9,14 @@ support, the hull of both soles in double support), from the robot interface.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from biped_pin.gait.log import WalkLog
-from biped_pin.gait.verdict import Criteria, friction_needed, judge
+from biped_pin.gait.log import PER_WALK, WalkLog
+from biped_pin.gait.verdict import Criteria, Limits, friction_needed, judge
 from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, model_landmarks, physical_order
 from biped_pin.robot.interface import LEGS
 from biped_pin.robot.support import directional_margins, hull_margins, polygon_margin
@@ -118,8 +118,16 @@ CONTACT_FORCE = 1e-6  # [N] a sole pressing the floor harder than this is in con
 
 def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: str, plant: str,
               transitions: Sequence[tuple[float, int, int]], criteria: Criteria | None = None,
-              contact: bool = False) -> WalkLog:
-    """The walk's log from the plan and the plant's run, with its verdict."""
+              contact: bool = False, limits: Limits | None = None, end_at_verdict: bool = True) -> WalkLog:
+    """The walk's log from the plan and the plant's run, with its verdict.
+
+    The log ends at its verdict: a walk that fails keeps its samples up to the
+    failing moment and none after it (what a plant simulated past a failure is not
+    the walk), so every figure, metric, table and replay read from it reads only
+    the walk. ``limits`` are the actuators' (the verdict ``saturates``).
+    ``end_at_verdict=False`` keeps every sample: for a record that is not a walk (the
+    robot on a stand, :mod:`biped_pin.ident.excitation`), whose verdict is what a floor would say.
+    """
     if biped.base == "welded":
         com, soles, lms, names = _welded_kinematics(biped, run)
     else:
@@ -148,8 +156,22 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
         friction_needed=friction_needed(phase, run.sole_force, run.ground_force),
         verdict="", verdict_time=float("nan"), verdict_detail="",
     )
-    v = judge(provisional, Criteria() if criteria is None else criteria, contact)
-    return replace(provisional, verdict=v.kind, verdict_time=v.time, verdict_detail=v.detail)
+    weight = biped.mass * float(np.linalg.norm(biped.robot.model.gravity.linear))
+    v = judge(provisional, Criteria() if criteria is None else criteria, contact, weight=weight, limits=limits,
+              failure=run.failure)
+    log = replace(provisional, verdict=v.kind, verdict_time=v.time, verdict_detail=v.detail)
+    return until(log, v.time) if end_at_verdict else log
 
 
-__all__ = ["CONTACT_FORCE", "build_log", "support_margins"]
+def until(log: WalkLog, time: float) -> WalkLog:
+    """The log's samples up to ``time`` [s] (all of them for NaN), and the transitions before it."""
+    if not np.isfinite(time):
+        return log
+    n = max(int(np.searchsorted(log.time, time, side="right")), 1)
+    if n == log.time.size:
+        return log
+    per_sample = {f.name: getattr(log, f.name)[:n] for f in fields(log) if f.name not in PER_WALK}
+    return replace(log, **per_sample, transitions=log.transitions[log.transitions[:, 0] <= time])
+
+
+__all__ = ["CONTACT_FORCE", "build_log", "support_margins", "until"]

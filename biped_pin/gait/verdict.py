@@ -2,7 +2,15 @@
 
 A walk ``walks``, or it fails first in one of these ways, at a time:
 
-- ``diverged``: a non-finite state, or a tracking error past ``Criteria.tracking``;
+- ``diverged``: a blow-up the plant saw (MuJoCo's warnings), a non-finite state, a
+  tracking error past ``Criteria.tracking``, a ground force past
+  ``Criteria.ground_force`` times the robot's weight, or a joint moving faster than
+  ``Criteria.joint_speed`` between two samples (no motor does: the state jumped);
+- ``saturates``: an actuator at its limit (:class:`Limits`): a motor at its supply
+  voltage or a joint torque at its effort limit (the law asked for more than it got)
+  in a plant that cannot fail physically (welded, constrained, ideal); in a contact
+  plant the saturated effort is applied and the physics shows what the shortfall
+  does. In every plant, a joint faster than its velocity limit;
 - ``falls``: the torso point (the base for a floating robot) leaves its height band;
 - ``tips``: a sole rotates about one of its edges (toe, heel, inner, outer). A
   contact plant sees the stance sole tilt; the welded, constrained and ideal
@@ -16,8 +24,7 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
   or a foot lands tilted by more than ``Criteria.landing_tilt``.
 
 The first failure in time is the verdict; at equal times the order above decides.
-A run that diverges is ``diverged`` whatever came before (the detail says what
-did): its earlier signals may be the blow-up's first symptoms.
+Nothing after it counts: a robot that tips and then hits the floor hard ``tips``.
 """
 
 from __future__ import annotations
@@ -33,7 +40,7 @@ from biped_pin.robot.support import to_sole_frame
 
 Array = NDArray[np.float64]
 
-KINDS = ("walks", "diverged", "falls", "tips", "slips", "lifts", "scuffs", "unreachable")
+KINDS = ("walks", "diverged", "saturates", "falls", "tips", "slips", "lifts", "scuffs", "unreachable")
 """Every verdict a walk can get."""
 
 
@@ -49,6 +56,11 @@ class Criteria:
         landing_tilt: How tilted a foothold may land [rad].
         tracking: The largest joint tracking error before the walk has diverged [rad].
         torso_band: The torso point's height may change by this fraction of its start.
+        ground_force: The largest ground force, in multiples of the robot's weight [-],
+            before the walk has diverged (a running human's impacts peak near 3).
+        joint_speed: The fastest a joint may move between two samples before the
+            state has jumped [rad/s] (100 rad/s: 6 times the no-load speed of
+            Table 4.1's motor at 24 V, 2.7 times G1's fastest joint limit).
         plane: ``"3d"`` judges tipping in the sole's polygon; ``"sagittal"`` only
             at the heel and toe (the thesis's planar criterion, (3.4)-(3.5)).
     """
@@ -60,13 +72,36 @@ class Criteria:
     landing_tilt: float = 0.02
     tracking: float = 0.5
     torso_band: float = 0.5
+    ground_force: float = 10.0
+    joint_speed: float = 100.0
     plane: str = "3d"
 
     def __post_init__(self) -> None:
         check_fields(self, ("friction", "slip_distance", "tilt", "floor_tolerance", "landing_tilt", "tracking",
-                            "torso_band"), "criteria", InvalidParameter)
+                            "torso_band", "ground_force", "joint_speed"), "criteria", InvalidParameter)
         if self.plane not in ("3d", "sagittal"):
             raise InvalidParameter(f"criteria plane = {self.plane!r}, expected '3d' or 'sagittal'")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the actuators can give, per actuated joint (None: no such limit).
+
+    Attributes:
+        names: The joints' names (nu,).
+        voltage: The motors' supply voltage [V] (nu,): the thesis robot's motors.
+        torque: The joint torque limit [N m] (nu,): the model's ``effortLimit``.
+        speed: The joint velocity limit [rad/s] (nu,): the model's ``velocityLimit``.
+    """
+
+    names: tuple[str, ...]
+    voltage: Array | None = None
+    torque: Array | None = None
+    speed: Array | None = None
+
+
+SATURATED = 1.0 - 1e-9
+"""An effort at this fraction of its limit or beyond is saturated (the plants clip exactly at the limit)."""
 
 
 @dataclass(frozen=True)
@@ -103,7 +138,8 @@ def friction_needed(phase: NDArray[np.str_], sole_force: Array, ground_force: Ar
     return out
 
 
-def judge(log, criteria: Criteria, contact: bool) -> Verdict:
+def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None, limits: Limits | None = None,
+          failure: tuple[float, str] | None = None) -> Verdict:
     """The verdict of a walk log (:class:`~biped_pin.gait.log.WalkLog`).
 
     Args:
@@ -111,6 +147,9 @@ def judge(log, criteria: Criteria, contact: bool) -> Verdict:
         criteria: The thresholds.
         contact: True when the plant simulated real contact (the soles free to
             tilt, slide and lift); False for plants that hold the soles.
+        weight: The robot's weight [N] (the ground-force check; none without it).
+        limits: The actuators' limits (``saturates``; none without them).
+        failure: (time [s], what) of a blow-up the plant saw (it stopped there).
     """
     t, n = log.time, log.time.size
     fails: list[tuple[int, int, str, str]] = []  # (sample, priority, kind, detail)
@@ -124,6 +163,21 @@ def judge(log, criteria: Criteria, contact: bool) -> Verdict:
     err = np.abs(log.tracking_error()).max(axis=1)
     first("diverged", ~finite | (err > criteria.tracking),
           lambda k: "non-finite state" if not finite[k] else f"tracking error {err[k]:.3g} rad")
+    if weight is not None and weight > 0:
+        force = np.linalg.norm(log.ground_force, axis=1)
+        first("diverged", ~(force <= criteria.ground_force * weight),
+              lambda k: f"ground force {force[k]:.4g} N, {force[k] / weight:.3g} times the robot's weight")
+    nu = log.tau.shape[1]
+    if n > 1:
+        speed = np.zeros((n, nu))
+        speed[1:] = np.abs(np.diff(log.q[:, -nu:], axis=0)) / np.diff(t)[:, None]
+        speed[1:][log.mirrored[1:] != log.mirrored[:-1]] = 0.0  # a change of base relabels q (2.39)-(2.40)
+        fast = speed.max(axis=1)
+        first("diverged", fast > criteria.joint_speed,
+              lambda k: f"joint {_joint(limits, int(np.argmax(speed[k])))} moved {fast[k] * (t[k] - t[k - 1]):.3g} rad "
+                        f"in {(t[k] - t[k - 1]) * 1e3:.3g} ms")
+    if limits is not None:
+        _saturation(log, limits, first, efforts=not contact)
     names = list(log.landmark_names)
     top = log.landmarks[:, names.index("torso_point" if "torso_point" in names else "base"), 2]
     z0 = top[0]
@@ -163,20 +217,43 @@ def judge(log, criteria: Criteria, contact: bool) -> Verdict:
     for s in starts:
         landing[s] = bool(ss[s] and land_tilt[s] > criteria.landing_tilt)
     first("scuffs", finite & landing, lambda k: f"{log.phase[k][3:]} foot landed tilted {land_tilt[k]:.3f} rad")
+    if failure is not None:  # the plant stopped at it: nothing after it was simulated
+        k = int(np.searchsorted(t, failure[0], side="right")) - 1  # the last sample before it (-1: none)
+        fails.append((max(k, 0), KINDS.index("diverged"), "diverged", failure[1]))
+        fails = [f for f in fails if t[f[0]] < failure[0] or f[2] == "diverged"]
     if not fails:
         return Verdict("walks", float("nan"), "")
-    diverged = [f for f in fails if f[2] == "diverged"]
-    if diverged:
-        # A run that diverges is judged diverged: what it showed before may be the
-        # blow-up's first symptoms (a ground that pulls, a sole through the floor).
-        at, _, kind, detail = diverged[0]
-        earlier = [f for f in fails if f[0] < at]
-        if earlier:
-            e = min(earlier)
-            detail += f"; before it, {e[2]} at t = {t[e[0]]:.3f} s ({e[3]})"
-        return Verdict(kind, float(t[at]), detail)
     at, _, kind, detail = min(fails)
+    if failure is not None and detail == failure[1]:
+        return Verdict(kind, float(failure[0]), detail)
     return Verdict(kind, float(t[at]), detail)
+
+
+def _joint(limits: Limits | None, j: int) -> str:
+    return limits.names[j] if limits is not None else f"{j + 1}"
+
+
+def _saturation(log, limits: Limits, first, efforts: bool) -> None:
+    """The first sample where an actuator is at its limit, for each kind of limit (the
+    voltage and the torque only with ``efforts``).
+    """
+    nu = log.tau.shape[1]
+    for what, value, limit, unit in (("motor voltage", log.voltage, limits.voltage, "V"),
+                                     ("torque", log.tau, limits.torque, "N m"),
+                                     ("speed", log.qd[:, -nu:], limits.speed, "rad/s")):
+        if limit is None or not np.isfinite(limit).any() or (what != "speed" and not efforts):
+            continue
+        ratio = np.abs(value) / limit
+        hit = ratio >= (SATURATED if what != "speed" else 1.0 + 1e-9)
+        if not hit.any():
+            continue
+        over = np.where(hit, ratio, 0.0)
+
+        def detail(k: int, over=over, value=value, limit=limit, what=what, unit=unit) -> str:
+            j = int(np.argmax(over[k]))
+            at = "at" if abs(value[k, j]) <= limit[j] * (1 + 1e-9) else "past"
+            return f"{limits.names[j]} {what} {abs(value[k, j]):.4g} {unit}, {at} its limit {limit[j]:.4g} {unit}"
+        first("saturates", hit.any(axis=1), detail)
 
 
 def _sole_name(phase: str) -> str:
@@ -210,4 +287,4 @@ def _tilt_edge(T: Array, leg: str) -> str:
     return "outer edge" if pivot_minus_y == outer_is_minus_y else "inner edge"
 
 
-__all__ = ["KINDS", "Criteria", "Verdict", "friction_needed", "judge"]
+__all__ = ["KINDS", "SATURATED", "Criteria", "Limits", "Verdict", "friction_needed", "judge"]

@@ -57,7 +57,9 @@ def fourier_reference(q0: Array, duration: float, dt: float = 1e-3, harmonics: i
 def exciting_log(robot, duration: float = 10.0, controller: str = "ct", seed: int = 0,
                  amplitude: float = 0.2, dt: float = 1e-3):
     """The thesis robot on its stand tracking :func:`fourier_reference` about (4.15), as a
-    :class:`~biped_pin.gait.log.WalkLog` (welded plant, Table 4.1's motors).
+    :class:`~biped_pin.gait.log.WalkLog` (welded plant, Table 4.1's motors). The stand holds
+    the foot, so the record is kept whole; its verdict is what a floor would say (the ZMP
+    leaves the sole: on a floor it would tip).
     """
     from biped_pin.control.gains import thesis_controllers
     from biped_pin.gait.record import build_log
@@ -69,7 +71,7 @@ def exciting_log(robot, duration: float = 10.0, controller: str = "ct", seed: in
     phase = PlannedPhase(1, "ss-right", "first", 0.0, ref, np.zeros((ref.time.size, 3)))
     law = thesis_controllers(robot)[controller] if isinstance(controller, str) else controller
     run = WeldedPlant().run(robot, [phase], law, None, dt)
-    return build_log(robot, [phase], run, law.name, "welded", [], Criteria(plane="sagittal"))
+    return build_log(robot, [phase], run, law.name, "welded", [], Criteria(plane="sagittal"), end_at_verdict=False)
 
 
 __all__ = ["exciting_log", "fourier_reference"]

@@ -158,6 +158,7 @@ def _python_loop(m, d, times: Array, plan: PlanReference, plan_sides, law: Conta
                  prox, dt: float) -> tuple:
     """The reference loop: semi-implicit Euler on constraintDynamics under the law."""
     S_T, n_act = law.S_T, law.n_act
+    effort = np.asarray(m.effortLimit[6:], dtype=float)  # [N m] the joints' torque limits
     N = times.size
     out_q, out_r = np.empty((N, m.nq)), np.empty((N, m.nq))
     out_tau, out_f, out_zmp = np.empty((N, n_act)), np.empty((N, 3)), np.empty((N, 2))
@@ -176,7 +177,7 @@ def _python_loop(m, d, times: Array, plan: PlanReference, plan_sides, law: Conta
             models, datas = constraints(sides, q)
             active = sides
         qr, vr, ar = plan.at(t)
-        tau = law.torque(q, v, qr, vr, ar, sides)
+        tau = np.clip(law.torque(q, v, qr, vr, ar, sides), -effort, effort)  # saturated at the effort limits
         a = pin.constraintDynamics(m, d, q, v, S_T @ tau, models, datas, prox)
         # The contact wrenches (LOCAL at each sole) to the world, about the origin.
         F, Mo = np.zeros(3), np.zeros(3)

@@ -28,15 +28,16 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from biped_pin.control.base import Controller
+from biped_pin.control.base import Controller, JointReference
 from biped_pin.errors import InvalidParameter, ModelLoadError
 from biped_pin.sim.contact_forces import sole_wrenches
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.mujoco_model import mjcf
+from biped_pin.sim.mujoco_watch import Watch, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 
 Array = NDArray[np.float64]
-SUBSTEPS = 4  # MuJoCo steps per control period
+SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
 TORSO_BODY = "pelvis_torso_roll"  # the thesis robot's torso body, where a push is applied
 
 
@@ -62,6 +63,13 @@ class ContactPlant:
             leg's of Table 2.1, the left's as the swing leg's) or ``"left"`` (the
             mirror: the model of the left leg in support). docs/contact.md measures
             what the choice changes.
+        substeps: MuJoCo steps per control period (its step is ``dt / substeps``;
+            docs/contact.md's convergence study chose the default).
+        loaded: Start loaded (the default): both soles flat (:func:`flat_posture`) and
+            pressed into the floor to the depth at which it carries the robot at rest
+            (:func:`~biped_pin.sim.mujoco_watch.press_to_floor`). False starts from
+            (4.15) as printed with the right sole just touching: the soles carry
+            nothing while the law already holds the robot's weight.
     """
 
     bases = ("welded",)
@@ -70,7 +78,7 @@ class ContactPlant:
     def __init__(self, mode: str = "planar", friction: float = 1.0, settle: float = 0.5,
                  touching: tuple[str, ...] = ("right", "left"),
                  push: tuple[float, float, tuple[float, float, float]] | None = None,
-                 distribution: str = "right"):
+                 distribution: str = "right", substeps: int = SUBSTEPS, loaded: bool = True):
         if mode not in ("planar", "3d"):
             raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
@@ -83,6 +91,9 @@ class ContactPlant:
         if distribution not in ("right", "left"):
             raise InvalidParameter(f"distribution = {distribution!r}, expected 'right' or 'left'")
         self.distribution = distribution
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
+            raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
+        self.substeps, self.loaded = substeps, bool(loaded)
         self.name = f"contact-{mode}"
 
     def build(self, biped, motors: MotorBank, dt: float):
@@ -95,7 +106,7 @@ class ContactPlant:
         drag = gE + motors.r**2 * motors.fm  # back-EMF and motor friction [N m s/rad]
         soles = [(f"{leg}_sole", biped.sole_frame(leg), *np.ptp(biped.support_polygon(leg), axis=0))
                  for leg in ("right", "left")]
-        xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / SUBSTEPS, motors.armature, drag)
+        xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / self.substeps, motors.armature, drag)
         model = mujoco.MjModel.from_xml_string(xml)
         for leg in ("right", "left"):
             if leg not in self.touching:
@@ -124,22 +135,19 @@ class ContactPlant:
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
-        """Run the walk: each phase's law on the stance leg's coordinates, MuJoCo in between."""
-        import mujoco
+        """Run the walk: each phase's law on the stance leg's coordinates, MuJoCo in between.
 
+        The run ends at the first of MuJoCo's warnings (:class:`~biped_pin.sim.mujoco_watch.Watch`),
+        which the run's ``failure`` reports with its time; a failure while standing
+        has a time before the walk (negative) and a one-sample log of the start.
+        """
         if isinstance(controller, str):
             raise InvalidParameter("the contact plant takes a Controller; the engine resolves names")
-        previous = mujoco.get_mju_user_warning()
-        # MuJoCo reports an unstable simulation by writing MUJOCO_LOG.TXT into the current
-        # folder; the run's own state says it (the verdict: diverged), so nothing is written.
-        mujoco.set_mju_user_warning(lambda text: None)
-        try:
-            return self._run(biped, phases, controller, motors, dt, progress)
-        finally:
-            mujoco.set_mju_user_warning(previous)
+        with Watch() as watch:
+            return self._run(biped, phases, controller, motors, dt, progress, watch)
 
     def _run(self, biped, phases: Sequence[PlannedPhase], controller: Controller,
-             motors: MotorBank | None, dt: float, progress: Progress) -> PlantRun:
+             motors: MotorBank | None, dt: float, progress: Progress, watch: Watch) -> PlantRun:
         import mujoco
 
         bank = MotorBank() if motors is None else motors
@@ -148,18 +156,40 @@ class ContactPlant:
         nvroot = 3 if self.mode == "planar" else 6
         if self.mode == "3d":
             data.qpos[3] = 1.0  # the identity quaternion
-        data.qpos[nroot:] = biped.q0
-        mujoco.mj_forward(model, data)
+        start = flat_posture(biped) if self.loaded else np.asarray(biped.q0, dtype=float)
+        data.qpos[nroot:] = start
         site = [model.site(f"{leg}_sole").id for leg in ("right", "left")]
         feet = [{model.geom(f"{leg}_sole").id} for leg in ("right", "left")]
-        limited = bool(np.isfinite(bank.v_max).any())
         n = sum(ph.reference.time.size for ph in phases) - (len(phases) - 1)
         out = {k: np.empty((n, 7)) for k in ("q", "qd", "qdd", "q_ref", "voltage")}
         base, sole_f, zmp = np.empty((n, 4, 4)), np.zeros((n, 2, 3)), np.zeros((n, 3))
         sole_cop = np.full((n, 2, 3), np.nan)
         time, which, mirrored = np.empty(n), np.empty(n, dtype=np.int64), np.empty(n, dtype=bool)
         torso = model.body(TORSO_BODY).id if self.push else -1
-        self._stand(model, data, controller, bank, gV, biped.q0, nroot, nvroot, dt, limited)
+        buffers = (out, base, sole_f, sole_cop, zmp, time, which, mirrored)
+
+        def record(k: int, t: float, i: int, left: bool, q: Array, qd: Array, r: Array, V: Array) -> None:
+            """The log's sample k: the state the law saw, and the ground's wrench on the soles."""
+            time[k], which[k], mirrored[k] = t, i, left
+            out["q"][k], out["qd"][k], out["q_ref"][k], out["voltage"][k] = q, qd, r, V
+            j_st = 1 if left else 0
+            base[k] = np.eye(4)
+            base[k, :3, :3] = data.site_xmat[site[j_st]].reshape(3, 3)
+            base[k, :3, 3] = data.site_xpos[site[j_st]]
+            sole_f[k], sole_cop[k], zmp[k] = sole_wrenches(model, data, feet)
+
+        hold = JointReference(start.copy(), np.zeros(7), np.zeros(7))
+        controller.reset()
+        V0 = self._command(controller, bank, 0.0, start, np.zeros(7), hold)
+        if self.loaded:
+            press_to_floor(model, data, 1 if self.mode == "planar" else 2, 1 if self.mode == "planar" else 2, gV * V0)
+        else:
+            mujoco.mj_forward(model, data)
+        record(0, -self.settle, 0, False, start, np.zeros(7), start, V0)
+        out["qdd"][0] = np.nan
+        failure = self._stand(model, data, controller, bank, gV, hold, nroot, nvroot, dt, watch, feet)
+        if failure is not None:
+            return self._cut(*buffers, 1, bank, failure)
         k = 0
         for i, ph in enumerate(phases):
             left = ph.phase == "ss-left"
@@ -169,63 +199,104 @@ class ContactPlant:
                 qj, vj = data.qpos[nroot:].copy(), data.qvel[nvroot:].copy()
                 q, qd = (-qj[::-1], -vj[::-1]) if left else (qj, vj)
                 r = ref.at(s)
-                tau_cmd = controller.torque(float(ref.time[s]), q, qd, r)
-                qdd_exp = controller.expected_acceleration() if controller.compensates_motor_inertia else None
-                V = bank.voltage(tau_cmd, qd, qdd_exp)
-                V = bank.clip(V) if limited else V
-                # The log: the state this sample's law saw, and the ground's wrench on the soles.
-                time[k], which[k], mirrored[k] = ph.start + ref.time[s], i, left
-                out["q"][k], out["qd"][k], out["q_ref"][k], out["voltage"][k] = q, qd, r.q, V
-                j_st = 1 if left else 0
-                base[k] = np.eye(4)
-                base[k, :3, :3] = data.site_xmat[site[j_st]].reshape(3, 3)
-                base[k, :3, 3] = data.site_xpos[site[j_st]]
-                sole_f[k], sole_cop[k], zmp[k] = sole_wrenches(model, data, feet)
+                V = self._command(controller, bank, float(ref.time[s]), q, qd, r)
+                record(k, ph.start + ref.time[s], i, left, q, qd, r.q, V)
                 ctrl = gV * V
                 data.ctrl[:] = -ctrl[::-1] if left else ctrl
                 if self.push is not None:
                     on = self.push[0] <= time[k] < self.push[1]
                     data.xfrc_applied[torso, :3] = self.push[2] if on else 0.0
-                for _ in range(SUBSTEPS):
-                    mujoco.mj_step(model, data)
+                bad = self._step(model, data, watch, self.substeps)
                 qa = data.qacc[nvroot:]
-                out["qdd"][k] = -qa[::-1] if left else qa
+                out["qdd"][k] = np.nan if bad else (-qa[::-1] if left else qa)
                 k += 1
-                if not np.all(np.isfinite(data.qpos)):
-                    return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank)
+                if bad is not None:
+                    return self._cut(*buffers, k, bank, (time[k - 1] + bad[0] * dt / self.substeps, bad[1]))
             if progress is not None:
                 progress(i + 1, len(phases))
-        return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank)
-
-    def _stand(self, model, data, controller: Controller, bank: MotorBank, gV: Array, q0: Array, nroot: int,
-               nvroot: int, dt: float, limited: bool) -> None:
-        """Hold the initial posture for ``settle`` seconds (see the class docstring)."""
-        import mujoco
-
-        from biped_pin.control.base import JointReference
-
-        controller.reset()
-        hold = JointReference(q0.copy(), np.zeros(7), np.zeros(7))
-        for s in range(int(round(self.settle / dt))):
-            q, qd = data.qpos[nroot:].copy(), data.qvel[nvroot:].copy()
-            tau = controller.torque(s * dt, q, qd, hold)
-            qdd_exp = controller.expected_acceleration() if controller.compensates_motor_inertia else None
-            V = bank.voltage(tau, qd, qdd_exp)
-            data.ctrl[:] = gV * (bank.clip(V) if limited else V)
-            for _ in range(SUBSTEPS):
-                mujoco.mj_step(model, data)
+        return self._cut(*buffers, k, bank, None)
 
     @staticmethod
-    def _cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank) -> PlantRun:
-        """The run up to sample k (a diverged simulation stops where its state went non-finite)."""
+    def _command(controller: Controller, bank: MotorBank, t: float, q: Array, qd: Array, r) -> Array:
+        """The law's armature voltages [V] at this state, saturated at the supply."""
+        tau = controller.torque(t, q, qd, r)
+        qdd_exp = controller.expected_acceleration() if controller.compensates_motor_inertia else None
+        return bank.clip(bank.voltage(tau, qd, qdd_exp))
+
+    @staticmethod
+    def _step(model, data, watch: Watch, substeps: int) -> tuple[int, str] | None:
+        """``substeps`` MuJoCo steps; (steps done, what MuJoCo warned) at the first warning, else None."""
+        import mujoco
+
+        counted = data.warning.number
+        for j in range(substeps):
+            mujoco.mj_step(model, data)
+            if counted.any() or not np.isfinite(data.qacc).all():
+                return j + 1, watch.check(data) or "a non-finite acceleration"
+        return None
+
+    def _stand(self, model, data, controller: Controller, bank: MotorBank, gV: Array, hold, nroot: int,
+               nvroot: int, dt: float, watch: Watch, feet) -> tuple[float, str] | None:
+        """Hold the starting posture for ``settle`` seconds (see the class docstring); a
+        failure (time [s] before the walk, what) if MuJoCo warned meanwhile, the stance
+        (right) sole lifted or the ground's force blew up.
+        """
+        import mujoco
+
+        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
+        controller.reset()
+        for s in range(int(round(self.settle / dt))):
+            q, qd = data.qpos[nroot:].copy(), data.qvel[nvroot:].copy()
+            data.ctrl[:] = gV * self._command(controller, bank, s * dt, q, qd, hold)
+            bad = self._step(model, data, watch, self.substeps)
+            at = -self.settle + (s + 1) * dt
+            if bad is not None:
+                return at - dt + bad[0] * dt / self.substeps, f"while standing before the walk: {bad[1]}"
+            trouble = standing_trouble(sole_wrenches(model, data, feet)[0], (0,), weight)
+            if trouble is not None:
+                return at, f"while standing before the walk: {trouble}"
+        return None
+
+    @staticmethod
+    def _cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank,
+             failure: tuple[float, str] | None) -> PlantRun:
+        """The run up to sample k (a run MuJoCo warned about ends at its warning)."""
         o = {key: v[:k] for key, v in out.items()}
         tau = bank.joint_torque(o["voltage"], o["qd"], o["qdd"])
         ground = sole_f[:k].sum(axis=1)
         return PlantRun(time=time[:k], step_index=which[:k], q=o["q"], qd=o["qd"], qdd=o["qdd"], q_ref=o["q_ref"], tau=tau,
                         voltage=o["voltage"], current=bank.current(o["voltage"], o["qd"]), ground_force=ground,
                         sole_force=sole_f[:k], sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
-                        base_placement=base[:k],
-                        mirrored=mirrored[:k])
+                        base_placement=base[:k], mirrored=mirrored[:k], failure=failure)
 
 
-__all__ = ["SUBSTEPS", "TORSO_BODY", "ContactPlant"]
+def flat_posture(biped) -> Array:
+    """The posture (4.15) as the thesis means it: both soles flat on the floor.
+
+    Read as printed, (4.15) leaves the left (swing) sole pitched by -3 mrad and
+    0.12 mm below the right one (its pitches sum to -0.003 rad); a floor then
+    loads that sole's heel alone. Here the stance leg and the torso keep (4.15)'s
+    q1..q4, and the swing leg's q5, q6, q7 are solved so that the left sole lies
+    where (4.15) puts it along x, at the right sole's height, flat (to 1e-12).
+    """
+    import pinocchio as pin
+    from scipy.optimize import least_squares
+
+    m = biped.model
+    d = m.createData()
+    fid = m.getFrameId(biped.sole_frame("left"))
+    q0 = np.asarray(biped.q0, dtype=float)
+    pin.framesForwardKinematics(m, d, q0)
+    x0 = float(d.oMf[fid].translation[0])
+
+    def residual(x: Array) -> Array:
+        q = np.concatenate([q0[:4], x])
+        pin.framesForwardKinematics(m, d, q)
+        T = d.oMf[fid]
+        return np.array([T.translation[0] - x0, T.translation[2], T.rotation[2, 0]])
+
+    sol = least_squares(residual, q0[4:], xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    return np.concatenate([q0[:4], sol.x])
+
+
+__all__ = ["SUBSTEPS", "TORSO_BODY", "ContactPlant", "flat_posture"]

@@ -23,10 +23,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter, ModelLoadError
+from biped_pin.sim.mujoco_watch import Watch, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 
 Array = NDArray[np.float64]
-SUBSTEPS = 4  # MuJoCo steps per control period
+SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
 
 
 class StateMap:
@@ -79,6 +80,7 @@ class FloatingContactPlant:
         kp, kv: The law's gains [1/s^2, 1/s].
         push: (start [s], end [s], force [N]): a world force on the base body over that
             interval of the walk's time.
+        substeps: MuJoCo steps per control period (its step is ``dt / substeps``).
     """
 
     bases = ("floating",)
@@ -86,10 +88,13 @@ class FloatingContactPlant:
     name = "contact-3d"
 
     def __init__(self, friction: float = 1.0, settle: float = 0.5, kp: float = 400.0, kv: float = 40.0,
-                 push: tuple[float, float, tuple[float, float, float]] | None = None):
+                 push: tuple[float, float, tuple[float, float, float]] | None = None, substeps: int = SUBSTEPS):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
         self.friction, self.settle, self.kp, self.kv, self.push = float(friction), float(settle), kp, kv, push
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
+            raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
+        self.substeps = substeps
 
     def build(self, biped, dt: float):
         """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""
@@ -112,28 +117,25 @@ class FloatingContactPlant:
                 spheres.append((f"{leg}_sole", frame, [to_sole.act(c) for c in centres], radius))
             else:
                 boxes.append((f"{leg}_sole", frame, *np.ptp(biped.support_polygon(leg), axis=0)))
-        xml = mjcf(m, boxes, "3d", self.friction, dt / SUBSTEPS, m.armature, np.zeros(m.nv), spheres)
+        xml = mjcf(m, boxes, "3d", self.friction, dt / self.substeps, m.armature, np.zeros(m.nv), spheres)
         model = mujoco.MjModel.from_xml_string(xml)
         return model, mujoco.MjData(model)
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller, motors, dt: float,
             progress: Progress = None) -> PlantRun:
-        """Track the planned motion with MuJoCo's contacts in the loop."""
-        import mujoco
-
+        """Track the planned motion with MuJoCo's contacts in the loop; the joint torques
+        saturate at the model's ``effortLimit``. The run ends at the first of MuJoCo's
+        warnings (the run's ``failure``; before the walk if it came while standing).
+        """
         if controller not in ("ct", "computed torque"):
             raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by "
                                    "contact-consistent computed torque, expected 'ct'")
         if motors is not None:
             raise InvalidParameter(f"{biped.name}: no motor model (its robot files have no electrical constants)")
-        previous = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(lambda text: None)  # the verdict reports an unstable run
-        try:
-            return self._run(biped, phases, dt, progress)
-        finally:
-            mujoco.set_mju_user_warning(previous)
+        with Watch() as watch:
+            return self._run(biped, phases, dt, progress, watch)
 
-    def _run(self, biped, phases: Sequence[PlannedPhase], dt: float, progress: Progress) -> PlantRun:
+    def _run(self, biped, phases: Sequence[PlannedPhase], dt: float, progress: Progress, watch: Watch) -> PlantRun:
         import mujoco
 
         from biped_pin.control.whole_body import ContactConsistentCT, PlanReference
@@ -143,6 +145,7 @@ class FloatingContactPlant:
         pm = biped.model
         smap = StateMap(pm, model)
         law = ContactConsistentCT(biped, pm, self.kp, self.kv, "qp", self.friction)
+        effort = np.asarray(pm.effortLimit[6:], dtype=float)  # [N m] the joints' torque limits
         plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
         plan = PlanReference(pm, plan_time, np.concatenate([ph.reference.q for ph in phases]),
                              np.concatenate([ph.reference.qd for ph in phases]),
@@ -150,22 +153,38 @@ class FloatingContactPlant:
         which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
         smap.to_mujoco(plan.q[0], data.qpos)
-        mujoco.mj_forward(model, data)
         feet = [{model.geom(g).id for g in range(model.ngeom) if model.geom(g).name.startswith(f"{leg}_sole")}
                 for leg in ("right", "left")]
         zero = np.zeros(pm.nv)
         base = model.body("base").id
-        for _ in range(int(round(self.settle / dt))):
-            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
-            self._control(model, data, smap, law, (plan.q[0], zero, zero), ("right", "left"), q, v)
         times = np.arange(plan_time[0], plan_time[-1] - dt / 2, dt)
         n = times.size
         Q, V, Qr = np.empty((n, pm.nq)), np.empty((n, pm.nv)), np.empty((n, pm.nq))
         A = np.empty((n, pm.nv))
         tau, step = np.empty((n, pm.nv - 6)), np.empty(n, dtype=np.int64)
         sole_f, sole_cop, zmp = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan), np.zeros((n, 3))
+        hold = (plan.q[0], zero, zero)
+        mujoco.mj_forward(model, data)
+        q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
+        ctrl = np.zeros(model.nu)
+        ctrl[smap.act] = np.clip(law.torque(q, v, *hold, ("right", "left")), -effort, effort)
+        press_to_floor(model, data, 2, 2, ctrl)
+        failure = None
+        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
+        for s in range(int(round(self.settle / dt))):
+            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
+            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch,
+                                self.substeps)[1]
+            trouble = None if bad is not None else standing_trouble(sole_wrenches(model, data, feet)[0], (0, 1), weight)
+            if bad is not None or trouble is not None:
+                at = -self.settle + s * dt + (bad[0] * dt / self.substeps if bad is not None else dt)
+                failure = (at, f"while standing before the walk: {bad[1] if bad is not None else trouble}")
+                break
         k = 0
-        for k, t in enumerate(times):
+        if failure is not None:  # the log holds the start, the verdict when it failed
+            Q[0], V[0], Qr[0], A[0], tau[0], step[0] = plan.q[0], zero, plan.q[0], np.nan, ctrl[smap.act], 0
+            times[0], k = -self.settle, 1
+        for k, t in enumerate(times if failure is None else ()):
             i = plan.index(t)
             step[k] = which[i]
             ref = plan.at(t)
@@ -176,32 +195,43 @@ class FloatingContactPlant:
             if self.push is not None:
                 on = self.push[0] <= t < self.push[1]
                 data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
-            tau[k] = self._control(model, data, smap, law, ref, sides[which[i]], Q[k], V[k])
+            tau[k], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[k], V[k], effort, watch,
+                                         self.substeps)
             A[k] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
-            if not np.all(np.isfinite(data.qpos)):
+            if bad is not None:
+                A[k] = np.nan
+                failure = (t + bad[0] * dt / self.substeps, bad[1])
                 k += 1
                 break
             if progress is not None and (k + 1 == n or which[plan.index(times[k + 1])] != which[i]):
                 progress(int(which[i]) + 1, len(phases))
         else:
-            k = n
+            k = n if failure is None else k
         ground = sole_f[:k].sum(axis=1)
         nan = np.full((k, pm.nv - 6), np.nan)
         return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], qdd=A[:k], q_ref=Qr[:k], tau=tau[:k],
                         voltage=nan, current=nan.copy(), ground_force=ground, sole_force=sole_f[:k],
                         sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
-                        base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool))
+                        base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool),
+                        failure=failure)
 
     @staticmethod
-    def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array) -> Array:
-        """One control period: the law at the current state, then SUBSTEPS MuJoCo steps."""
+    def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array, effort: Array,
+                 watch: Watch, substeps: int) -> tuple[Array, tuple[int, str] | None]:
+        """One control period: the law at the current state, saturated at the joints' effort
+        limits [N m], then ``substeps`` MuJoCo steps. Returns the torque applied and, at the
+        first MuJoCo warning, (substeps done, what it warned).
+        """
         import mujoco
 
-        tau = law.torque(q, v, *ref, sides)
+        tau = np.clip(law.torque(q, v, *ref, sides), -effort, effort)
         data.ctrl[smap.act] = tau
-        for _ in range(SUBSTEPS):
+        counted = data.warning.number
+        for j in range(substeps):
             mujoco.mj_step(model, data)
-        return tau
+            if counted.any() or not np.isfinite(data.qacc).all():
+                return tau, (j + 1, watch.check(data) or "a non-finite acceleration")
+        return tau, None
 
 
 __all__ = ["SUBSTEPS", "FloatingContactPlant", "StateMap"]

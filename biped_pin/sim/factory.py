@@ -49,6 +49,8 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
             plant = ContactPlant(mode, friction)  # type: ignore[assignment]
     if plant == "constrained":
         plant = ConstrainedPlant(friction=friction)  # type: ignore[assignment]
+    if plant == "ideal":
+        plant = IdealPlant(friction)  # type: ignore[assignment]
     p = PLANTS[plant]() if isinstance(plant, str) and plant in PLANTS else plant
     if isinstance(p, str):
         raise InvalidParameter(f"plant = {plant!r}, expected one of {sorted(PLANTS) + list(CONTACT_PLANTS)}")

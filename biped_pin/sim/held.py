@@ -77,7 +77,7 @@ class WeldedPlant:
                 # every pitch rate read from the other end of the chain.
                 q, stance = swap_support(biped, q, stance)
                 qd = swapped_velocity(qd)
-        return PlantRun(**{k: np.concatenate([p[k] for p in parts]) for k in parts[0]})
+        return PlantRun(**{k: np.concatenate([p[k] for p in parts]) for k in parts[0]})  # type: ignore[arg-type]
 
 
 class ConstrainedPlant:
@@ -142,11 +142,21 @@ class ConstrainedPlant:
 class IdealPlant:
     """Perfect tracking of a floating-base plan: the log is the planned motion, its
     ZMP and ground force what the motion demands of the ground (full floating-base
-    inverse dynamics, RNEA). No torques (the contact split is not determined).
+    inverse dynamics, RNEA). Its joint torques are those the motion needs with the
+    stance soles held: the contact-consistent inverse dynamics of
+    :class:`~biped_pin.control.whole_body.ContactConsistentCT` at zero error (unique in
+    single support; in double support the split of its QP). They are not saturated:
+    a plan that needs more than a joint's ``effortLimit`` is judged ``saturates``.
+
+    Args:
+        friction: The floor's friction coefficient (the double-support split's pyramid).
     """
 
     name = "ideal"
     bases = ("floating",)
+
+    def __init__(self, friction: float = 1.0):
+        self.friction = friction
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
@@ -169,8 +179,13 @@ class IdealPlant:
             force[i] = f.linear
             if f.linear[2] > 0:
                 zmp[i, :2] = [-f.angular[1] / f.linear[2], f.angular[0] / f.linear[2]]
+        from biped_pin.control.whole_body import ContactConsistentCT
+
+        law = ContactConsistentCT(biped, m, friction=self.friction)
+        sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
+        tau = np.array([law.torque(Q[i], V[i], Q[i], V[i], A[i], sides[which[i]]) for i in range(n)])
         nan = np.full((n, m.nv - 6), np.nan)
-        soles = np.full((n, 2, 3), np.nan)  # double support: the split is not determined
+        soles = np.full((n, 2, 3), np.nan)  # double support: the ground's split is not logged
         cop = np.full((n, 2, 3), np.nan)
         for i, ph in enumerate(phases):
             if ph.phase != "ds":
@@ -180,7 +195,7 @@ class IdealPlant:
                 cop[sel, 0 if ph.phase == "ss-right" else 1] = np.where((force[sel, 2] > 0)[:, None], zmp[sel], np.nan)
         if progress is not None:
             progress(len(phases), len(phases))
-        return PlantRun(time=time, step_index=which, q=Q, qd=V, qdd=A, q_ref=Q.copy(), tau=nan, voltage=nan.copy(),
+        return PlantRun(time=time, step_index=which, q=Q, qd=V, qdd=A, q_ref=Q.copy(), tau=tau, voltage=nan,
                         current=nan.copy(), ground_force=force, sole_force=soles, sole_cop=cop, zmp=zmp,
                         lifted=force[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], n, axis=0), mirrored=np.zeros(n, dtype=bool))

@@ -39,8 +39,11 @@ class Motor:
         friction: fm, viscous friction at the motor shaft [N m s/rad].
         gear_ratio: r, motor turns per joint turn [1].
         max_voltage: Supply limit |V| <= max_voltage [V]; None for no limit.
-            The thesis gives none. With Table 4.1 the thesis's step draws a few
-            volts, so a 24 V supply (a common choice for such motors) never binds.
+            Table 4.1 gives none: 24 V, the usual supply of the small brushed DC
+            motors (14 mN m/A, 0.2 ohm) a 2010 university lab would fit, and of
+            the lead-acid and NiMH packs of its day. At 24 V a joint gets at most
+            r Ka / Ra 24 V = 168 N m at stall and turns at most 24 V / (Kb r) =
+            17 rad/s unloaded (docs/contact.md measures what the walks use).
     """
 
     resistance: float = 0.2
@@ -49,7 +52,7 @@ class Motor:
     rotor_inertia: float = 3.35e-6
     friction: float = 1e-3
     gear_ratio: float = 100.0
-    max_voltage: float | None = None
+    max_voltage: float | None = 24.0
 
     def __post_init__(self) -> None:
         for f in fields(self):

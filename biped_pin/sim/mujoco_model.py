@@ -25,6 +25,9 @@ from biped_pin.errors import InvalidParameter
 
 SOLE_THICKNESS = 0.01  # [m] the contact box under each sole (visual thickness only: its bottom is the sole plane)
 CONTACT_SOLREF = (0.004, 1.0)  # MuJoCo contact time constant [s] and damping ratio: a stiff, critically damped floor
+CONTACT_SOLIMP = (0.9, 0.95, 0.001, 0.5, 2.0)
+"""MuJoCo's contact impedance (d0, d_width, width [m], midpoint, power), set on purpose
+(docs/contact.md, the convergence study): 0.9 at touch rising to 0.95 at 1 mm."""
 
 _AXES = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}
 
@@ -89,13 +92,14 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
         geoms.setdefault(f.parentJoint, []).append(
             f'<geom name="{name}" type="box" size="{_v([length / 2, width / 2, SOLE_THICKNESS / 2])}" '
             f'pos="{_v(centre)}" quat="{_quat(f.placement.rotation)}" contype="2" conaffinity="1" condim="3" '
-            f'friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}"/>'
+            f'friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>'
             f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
     for name, frame, centres, radius in spheres:
         f = model.frames[model.getFrameId(frame)]
         parts = [f'<geom name="{name}_{k}" type="sphere" size="{radius:.17g}" pos="{_v(f.placement.act(c))}" '
                  f'contype="2" conaffinity="1" condim="3" friction="{friction:.17g} 0.005 0.0001" '
-                 f'solref="{_v(CONTACT_SOLREF)}"/>' for k, c in enumerate(np.asarray(centres, dtype=float))]
+                 f'solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>'
+                 for k, c in enumerate(np.asarray(centres, dtype=float))]
         parts.append(f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
         geoms.setdefault(f.parentJoint, []).append("".join(parts))
 
@@ -124,10 +128,12 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
     g = model.gravity.linear
     return f"""<mujoco model="biped-pin">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{timestep:.17g}" gravity="{_v(g)}" integrator="implicitfast" cone="elliptic"/>
+  <option timestep="{timestep:.17g}" gravity="{_v(g)}" integrator="implicitfast" cone="elliptic">
+    <flag autoreset="disable"/>
+  </option>
   <worldbody>
     <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" condim="3"
-          friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}"/>
+          friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>
     <body name="base">
       {root_joints}
       {_inertial(model.inertias[root])}
@@ -142,4 +148,4 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
 """
 
 
-__all__ = ["CONTACT_SOLREF", "POINT_MASS_INERTIA", "SOLE_THICKNESS", "mjcf"]
+__all__ = ["CONTACT_SOLIMP", "CONTACT_SOLREF", "POINT_MASS_INERTIA", "SOLE_THICKNESS", "mjcf"]

@@ -68,6 +68,8 @@ class PlantRun:
         lifted: where no ZMP exists (the ground would have to pull).
         base_placement: world pose of the model's base (N, 4, 4).
         mirrored: the model is the world's mirror image in y (N,).
+        failure: (time [s], what) of a blow-up the plant itself saw (MuJoCo's warnings),
+            after which it stopped; None when it saw none. The verdict is ``diverged`` then.
     """
 
     time: Array
@@ -86,6 +88,7 @@ class PlantRun:
     lifted: NDArray[np.bool_]
     base_placement: Array
     mirrored: NDArray[np.bool_]
+    failure: tuple[float, str] | None = None
 
 
 class Plant(Protocol):
@@ -110,7 +113,6 @@ def world_points(points: Array, base_placement: Array, mirrored: NDArray[np.bool
         R, t = R[:, None], t[:, None, :]
     # R p + t written out: elementwise, in a fixed order (no BLAS, whose kernels differ by machine).
     return P[..., 0:1] * R[..., :, 0] + P[..., 1:2] * R[..., :, 1] + P[..., 2:3] * R[..., :, 2] + t
-
 
 
 __all__ = ["PlannedPhase", "Plant", "PlantRun", "Progress", "world_points"]

@@ -62,26 +62,48 @@ def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
 def plot_metric(table, metric: str, x: str, y: str, path: str | os.PathLike[str]) -> Path:
     """A heat map of ``metric`` over parameters ``x`` and ``y`` (the mean over the
     other parameters), written as PNG whole or not at all.
+
+    The colours are of the walks that walk: a failing walk's metric (measured up
+    to its failure) is not the walk's, so it sets no colour. A cell where no walk
+    walks is grey and names its verdict; a cell where some fail says how many.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import numpy as np
 
     from biped_pin.plots.chapter3 import save
 
-    for name in (metric, x, y):
+    for name in (metric, x, y, "completed"):
         if name not in table.columns:
             raise InvalidParameter(f"{name!r} is not a column of the results; expected one of {list(table.columns)}")
-    grid = table.pivot_table(index=y, columns=x, values=metric, aggfunc="mean")
+    ok = table["completed"].astype(bool)
+    xs, ys = sorted(table[x].unique()), sorted(table[y].unique())
+    grid = table[ok].pivot_table(index=y, columns=x, values=metric, aggfunc="mean").reindex(index=ys, columns=xs)
+    fails = (~ok).groupby([table[y], table[x]]).sum()
+    runs = ok.groupby([table[y], table[x]]).size()
     fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
-    mesh = ax.imshow(grid.values.astype(float), origin="lower", aspect="auto", cmap="viridis")
-    ax.set_xticks(range(grid.shape[1]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.columns])
-    ax.set_yticks(range(grid.shape[0]), [f"{v:g}" if isinstance(v, float) else str(v) for v in grid.index])
+    values = grid.values.astype(float)
+    mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis")
+    ax.imshow(np.where(np.isnan(values), 0.8, np.nan), origin="lower", aspect="auto", cmap="gray", vmin=0, vmax=1)
+    for i, vy in enumerate(ys):
+        for j, vx in enumerate(xs):
+            nf, nr = int(fails.get((vy, vx), 0)), int(runs.get((vy, vx), 0))
+            if nf == 0:
+                continue
+            if nf == nr:
+                kinds = table[(table[x] == vx) & (table[y] == vy)]["verdict"].value_counts()
+                label = str(kinds.index[0]) if kinds.size else "fails"
+            else:
+                label = f"{nf}/{nr} fail"
+            ax.text(j, i, label, ha="center", va="center", fontsize=8, color="black")
+    ax.set_xticks(range(len(xs)), [f"{v:g}" if isinstance(v, float) else str(v) for v in xs])
+    ax.set_yticks(range(len(ys)), [f"{v:g}" if isinstance(v, float) else str(v) for v in ys])
     ax.set_xlabel(x)
     ax.set_ylabel(y)
-    fig.colorbar(mesh, ax=ax, label=metric)
-    ax.set_title(f"{metric} over {x} and {y}")
+    fig.colorbar(mesh, ax=ax, label=f"{metric} (walks that walk)")
+    ax.set_title(f"{metric} over {x} and {y}; grey: no walk walks")
     return save(fig, path)
 
 

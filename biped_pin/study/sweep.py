@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from biped_pin.errors import BipedError, InvalidParameter
+from biped_pin.study.metrics import METRICS, walk_metrics
 
 GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift")
 PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "length", "foot_inertia": "foot_inertia"}
@@ -41,12 +42,6 @@ PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, 
 """Every parameter a sample may set."""
 
 DEFAULTS: dict[str, Any] = {"n_steps": 2, "dt": 1e-3, "controller": "ct"}
-
-METRICS = ("completed", "verdict", "verdict_time_s", "reason", "min_zmp_margin_m", "min_support_margin_m",
-           "max_friction_needed", "peak_torque_Nm", "rms_torque_Nm", "peak_voltage_V", "peak_current_A", "energy_J",
-           "rms_tracking_error_rad", "distance_m", "wall_time_s")
-"""Every metric a row holds (``metrics=`` picks a subset)."""
-
 
 def _choices(name: str) -> list[str] | None:
     """The values a named-choice parameter takes (None: not such a parameter)."""
@@ -207,23 +202,7 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
                        plant=plant, criteria=Criteria(friction=float(sample.get("friction", 1.0)),
                                                                     plane=str(sample.get("judge", "3d"))),
                        planner=str(sample.get("planner", "thesis")))
-        err = log.q - log.q_ref
-        dt = float(log.time[1] - log.time[0])
-        finite = bool(np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.tau)))
-        row.update(
-            min_zmp_margin_m=float(np.min(log.sagittal_margin)) if finite else nan,
-            min_support_margin_m=float(np.min(log.zmp_margin)) if finite else nan,
-            max_friction_needed=float(np.max(log.friction_needed[np.isfinite(log.friction_needed)], initial=0.0)),
-            peak_torque_Nm=float(np.max(np.abs(log.tau))) if finite else nan,
-            rms_torque_Nm=float(np.sqrt(np.mean(log.tau**2))) if finite else nan,
-            peak_voltage_V=float(np.max(np.abs(log.voltage))) if finite else nan,
-            peak_current_A=float(np.max(np.abs(log.current))) if finite else nan,
-            # Energy drawn from the supply: the integral of sum V i dt [J].
-            energy_J=float(np.sum(log.voltage * log.current) * dt) if finite else nan,
-            rms_tracking_error_rad=float(np.sqrt(np.mean(err**2))) if finite else nan,
-            distance_m=float(np.subtract(*log.landmark("torso_point" if robot.base == "welded" else "base")[[-1, 0], 0]))
-            if finite else nan,
-        )
+        row.update(walk_metrics(log, float(sample["dt"])))
         row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
                    reason="" if log.walks else log.verdict_line())
     except (UnreachableTarget, UnreachableStep) as exc:
@@ -249,6 +228,8 @@ def _read_store(path: Path) -> dict[str, dict[str, Any]]:
                 r = json.loads(line)
             except json.JSONDecodeError:
                 continue  # a line cut by an interruption: that sample runs again
+            if not isinstance(r, dict) or not set(METRICS) <= set(r):
+                continue  # a row of another version's metrics: that sample runs again
             rows[r["sample_id"]] = r
     return rows
 

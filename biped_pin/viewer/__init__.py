@@ -20,7 +20,8 @@ from biped_pin.viewer.backend import MeshcatBackend, NullBackend, ViewerError, d
 from biped_pin.viewer.frames import Frames, failure_marker, walk_frames
 from biped_pin.viewer.meshes import draw_meshes
 
-__all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_replay", "serve", "walk_frames"]
+__all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_replay", "serve", "verdict_overlay",
+           "walk_frames"]
 
 DEFAULT_FPS = 30.0  # [1/s] replay frame rate
 
@@ -67,7 +68,25 @@ def export_replay(robot, log: WalkLog, path: str | os.PathLike[str], fps: float 
     with MeshcatBackend() as backend:
         _draw(backend, robot, log, fps)
         html = backend.static_html()
+    at = html.rfind("</body>")
+    html = html[:at] + verdict_overlay(log) + html[at:] if at >= 0 else html + verdict_overlay(log)
     return write_whole(path, html)
+
+
+def verdict_overlay(log: WalkLog) -> str:
+    """The verdict as text over the replay: its kind, time and what failed, and what the
+    magenta marker means (the time itself is the animation's, under Open Controls).
+    """
+    import html
+
+    if log.walks:
+        text = f"{log.robot}, {log.plant} plant, {log.controller}: verdict walks ({log.time[-1] - log.time[0]:.2f} s)"
+    else:
+        text = (f"{log.robot}, {log.plant} plant, {log.controller}: verdict {log.verdict_line()}. "
+                f"The magenta cube marks where and when it failed; the log, and this replay, end there.")
+    return ('<div id="biped-pin-verdict" style="position:fixed;left:8px;bottom:8px;max-width:60%;padding:6px 10px;'
+            'background:rgba(255,255,255,0.85);color:#222;font:13px sans-serif;border-radius:4px;z-index:10">'
+            f"{html.escape(text)}</div>")
 
 
 def serve(robot, log: WalkLog, fps: float = DEFAULT_FPS, host: str = "127.0.0.1") -> MeshcatBackend:

@@ -146,6 +146,7 @@ nb::tuple simulate_constrained(const std::string &archive, In1 times, In1 plan_t
 
   Vec q = Eigen::Map<const Vec>(plan_q.data(), nq), v = Vec::Zero(nv);
   Vec qr(nq), vr(nv), ar(nv), a_star(nv), tau(n_act), tau_full = Vec::Zero(nv);
+  const Vec effort = m.effortLimit.tail(n_act);  // [N m]
   pinocchio::ProximalSettings prox(prox_accuracy, prox_mu, prox_iter);
   Constraints models;
   ConstraintDatas datas;
@@ -207,7 +208,8 @@ nb::tuple simulate_constrained(const std::string &archive, In1 times, In1 plan_t
       }
     }
     if (!solved) x = Eigen::CompleteOrthogonalDecomposition<Mat>(Aw).solve(bw);
-    tau = x.head(n_act);
+    // The joints' torques saturate at the model's effort limits [N m], as in the Python loop.
+    tau = x.head(n_act).cwiseMax(-effort).cwiseMin(effort);
 
     // The plant.
     tau_full.tail(n_act) = tau;

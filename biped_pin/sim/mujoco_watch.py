@@ -1,0 +1,121 @@
+"""Running MuJoCo honestly: its own warnings read after every step, and a loaded start.
+
+MuJoCo does not stop a simulation that goes bad. When an acceleration turns
+non-finite or huge it warns once and, unless told otherwise, resets the state and
+carries on, so a log of finite numbers can hide a blow-up. The contact plants
+build their models with that reset disabled (``autoreset="disable"``,
+:mod:`biped_pin.sim.mujoco_model`), and :class:`Watch` reads MuJoCo's warning
+counters (``mjData.warning``: bad acceleration, position, velocity or control,
+contact or constraint buffers full, bad inertia) after every step: the first one
+ends the run as ``diverged``, with the warning's name and its text.
+
+:func:`press_to_floor` starts a robot loaded: its soles pressed into the floor to
+the depth at which the contact carries the robot at rest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+WARNING_NAMES = {
+    "mjWARN_INERTIA": "a body's inertia is not positive definite",
+    "mjWARN_CONTACTFULL": "the contact buffer is full",
+    "mjWARN_CNSTRFULL": "the constraint buffer is full",
+    "mjWARN_BADQPOS": "a bad (non-finite or huge) position",
+    "mjWARN_BADQVEL": "a bad (non-finite or huge) velocity",
+    "mjWARN_BADQACC": "a bad (non-finite or huge) acceleration",
+    "mjWARN_BADCTRL": "a bad (non-finite or huge) control",
+}
+"""The MuJoCo warnings that end a run, and what each says."""
+
+
+class Watch:
+    """MuJoCo's warnings during a run: collected (not written to ``MUJOCO_LOG.TXT``,
+    not printed) and reported by :meth:`check`. A context manager: it installs its
+    handler on entry and restores the previous one on exit.
+    """
+
+    def __init__(self) -> None:
+        self.messages: list[str] = []
+        self._previous: Callable[[str], None] | None = None
+
+    def __enter__(self) -> Watch:
+        import mujoco
+
+        self._previous = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(self.messages.append)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import mujoco
+
+        mujoco.set_mju_user_warning(self._previous)
+
+    def check(self, data) -> str | None:
+        """What went wrong, or None: the first of MuJoCo's warnings that ``data`` counted."""
+        import mujoco
+
+        for name, meaning in WARNING_NAMES.items():
+            w = data.warning[int(getattr(mujoco.mjtWarning, name))]
+            if w.number > 0:
+                text = f"; {self.messages[-1].strip()}" if self.messages else ""
+                return f"MuJoCo {name} ({meaning}, index {w.lastinfo}{text})"
+        return None
+
+
+STANDING_FORCE = 10.0
+"""A standing robot whose ground force passes this many times its weight has blown up
+(the verdict's default ``Criteria.ground_force``)."""
+
+
+def standing_trouble(force, soles: tuple[int, ...], weight: float) -> str | None:
+    """What went wrong while a robot stood before its walk, or None: a sole of ``soles``
+    (0 right, 1 left) that should carry it lifted off the floor, or the ground's force
+    passed :data:`STANDING_FORCE` times the ``weight`` [N]. ``force``: each sole's
+    ground force (2, 3) [N], world.
+    """
+    total = float(np.linalg.norm(np.sum(force, axis=0)))
+    if not total <= STANDING_FORCE * weight:
+        return f"ground force {total:.4g} N, {total / weight:.3g} times the robot's weight"
+    for j in soles:
+        if not force[j][2] > 0.0:
+            return f"the {('right', 'left')[j]} sole lifted off the floor"
+    return None
+
+
+def press_to_floor(model, data, height: int, vertical: int, ctrl: np.ndarray | None = None,
+                   deepest: float = 1e-3) -> float:
+    """Lower the robot (its root's height ``qpos[height]``) into the floor until the
+    contact holds it at rest: the root's vertical acceleration ``qacc[vertical]`` is
+    zero at zero velocity, with ``ctrl`` applied. Returns that depth [m].
+
+    A robot that starts with its soles just touching carries nothing on them while
+    its joints already hold its weight: the floor's first millisecond is a fall.
+    MuJoCo's soft contact carries a load at a penetration set by its ``solref`` and
+    ``solimp``; this finds it by bisection (to 1e-9 m) between 0 and ``deepest`` [m].
+    """
+    import mujoco
+
+    z0 = float(data.qpos[height])
+    data.qvel[:] = 0.0
+    if ctrl is not None:
+        data.ctrl[:] = ctrl
+
+    def accel(depth: float) -> float:
+        data.qpos[height] = z0 - depth
+        mujoco.mj_forward(model, data)
+        return float(data.qacc[vertical])
+
+    lo, hi = 0.0, deepest
+    if accel(hi) <= 0.0:  # never deep enough: leave it at the deepest (the walk's verdict will tell)
+        return hi
+    while hi - lo > 1e-9:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if accel(mid) < 0.0 else (lo, mid)
+    accel(hi)
+    return hi
+
+
+__all__ = ["STANDING_FORCE", "WARNING_NAMES", "Watch", "press_to_floor", "standing_trouble"]
