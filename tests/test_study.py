@@ -5,6 +5,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from biped_pin import InvalidParameter
@@ -44,6 +45,23 @@ def test_rows_and_metrics(serial):
             assert row["steps_completed"] == 0 and row["verdict_time_s"] < 0.1
             assert row["distance_m"] < 0.1 * 0.075  # 0.1 s at most at the gait's 0.075 m/s
     assert (serial["energy_J"] > 0).all()
+
+
+def test_the_plot_colours_only_the_walks_that_walk(serial, tmp_path):
+    """PD's rows scuff: their cells take no colour (NaN) and name the verdict; computed
+    torque's cells are the mean of its walking rows, whatever PD's numbers were."""
+    from biped_pin.study.files import metric_grid, plot_metric
+
+    xs, ys, values, labels = metric_grid(serial, "peak_torque_Nm", "stride", "controller")
+    assert ys == ["ct", "pd"] and xs == [0.2, 0.3]
+    assert np.isnan(values[1]).all() and labels == {(1, 0): "scuffs", (1, 1): "scuffs"}
+    ct = serial[serial["controller"] == "ct"].sort_values("stride")["peak_torque_Nm"].to_numpy()
+    np.testing.assert_array_equal(values[0], ct)
+    mixed = serial.assign(controller="any")  # one row per cell walks, one fails
+    _, _, v, lab = metric_grid(mixed, "peak_torque_Nm", "stride", "controller")
+    assert lab == {(0, 0): "1/2 fail", (0, 1): "1/2 fail"}
+    np.testing.assert_array_equal(v[0], ct)
+    assert plot_metric(serial, "peak_torque_Nm", "stride", "controller", tmp_path / "p.png").stat().st_size > 0
 
 
 def test_process_pool_gives_the_same_table(serial):

@@ -78,6 +78,25 @@ def test_replay_is_a_whole_self_contained_page(replay):
     assert [p.name for p in replay.parent.iterdir()] == ["replay.html"]
 
 
+def test_a_failing_walks_replay_ends_at_its_verdict_and_says_it(robot, tmp_path):
+    """PD scuffs 59 ms into the thesis walk: its log, and so its replay, ends there; the page
+    states the verdict (kind, time, what failed) and what the magenta marker means. A walk
+    failing at its first sample still gives a replay (one frame)."""
+    from biped_pin.viewer import verdict_overlay
+
+    log = walk(robot, 1, controller="pd", criteria=SAGITTAL)
+    assert log.verdict == "scuffs" and log.time[-1] == log.verdict_time < 0.1
+    text = export_replay(robot, log, tmp_path / "replay.html").read_text(encoding="utf-8")
+    assert verdict_overlay(log) in text and log.verdict_line() in verdict_overlay(log)
+    assert "magenta cube marks where and when it failed" in verdict_overlay(log)
+    frames = walk_frames(robot, log)
+    assert frames.time[-1] <= log.verdict_time and "failure" in frames.markers
+    at_once = walk(robot, 1)  # judged in the sole's polygon: tips at t = 0
+    assert at_once.time.size == 1
+    assert walk_frames(robot, at_once).time.size == 1
+    assert "tips (" in export_replay(robot, at_once, tmp_path / "once.html").read_text(encoding="utf-8")
+
+
 # Locally the browser tests skip when no Chromium is installed; in CI (CI=true) they must run.
 needs_browser = pytest.mark.skipif(find_browser() is None and os.environ.get("CI") != "true",
                                    reason="no chromium + chromedriver on this machine")
@@ -139,6 +158,8 @@ def test_replay_in_a_real_browser(replay, log):
     try:
         driver.get(replay.resolve().as_uri())
         _check_page(driver, log)
+        shown = driver.execute_script("return document.getElementById('biped-pin-verdict').innerText")
+        assert "verdict walks" in shown, shown
     finally:
         driver.quit()
 

@@ -75,29 +75,12 @@ def plot_metric(table, metric: str, x: str, y: str, path: str | os.PathLike[str]
 
     from biped_pin.plots.chapter3 import save
 
-    for name in (metric, x, y, "completed"):
-        if name not in table.columns:
-            raise InvalidParameter(f"{name!r} is not a column of the results; expected one of {list(table.columns)}")
-    ok = table["completed"].astype(bool)
-    xs, ys = sorted(table[x].unique()), sorted(table[y].unique())
-    grid = table[ok].pivot_table(index=y, columns=x, values=metric, aggfunc="mean").reindex(index=ys, columns=xs)
-    fails = (~ok).groupby([table[y], table[x]]).sum()
-    runs = ok.groupby([table[y], table[x]]).size()
+    xs, ys, values, labels = metric_grid(table, metric, x, y)
     fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
-    values = grid.values.astype(float)
     mesh = ax.imshow(values, origin="lower", aspect="auto", cmap="viridis")
     ax.imshow(np.where(np.isnan(values), 0.8, np.nan), origin="lower", aspect="auto", cmap="gray", vmin=0, vmax=1)
-    for i, vy in enumerate(ys):
-        for j, vx in enumerate(xs):
-            nf, nr = int(fails.get((vy, vx), 0)), int(runs.get((vy, vx), 0))
-            if nf == 0:
-                continue
-            if nf == nr:
-                kinds = table[(table[x] == vx) & (table[y] == vy)]["verdict"].value_counts()
-                label = str(kinds.index[0]) if kinds.size else "fails"
-            else:
-                label = f"{nf}/{nr} fail"
-            ax.text(j, i, label, ha="center", va="center", fontsize=8, color="black")
+    for (i, j), label in labels.items():
+        ax.text(j, i, label, ha="center", va="center", fontsize=8, color="black")
     ax.set_xticks(range(len(xs)), [f"{v:g}" if isinstance(v, float) else str(v) for v in xs])
     ax.set_yticks(range(len(ys)), [f"{v:g}" if isinstance(v, float) else str(v) for v in ys])
     ax.set_xlabel(x)
@@ -105,6 +88,31 @@ def plot_metric(table, metric: str, x: str, y: str, path: str | os.PathLike[str]
     fig.colorbar(mesh, ax=ax, label=f"{metric} (walks that walk)")
     ax.set_title(f"{metric} over {x} and {y}; grey: no walk walks")
     return save(fig, path)
+
+
+def metric_grid(table, metric: str, x: str, y: str):
+    """(x values, y values, the mean ``metric`` of the walks that walk per cell (NaN where
+    none does) (ny, nx), {(i, j): label} of the cells where some fail: the verdict where
+    all do, "k/n fail" where some do) of :func:`plot_metric`.
+    """
+    import numpy as np
+
+    for name in (metric, x, y, "completed"):
+        if name not in table.columns:
+            raise InvalidParameter(f"{name!r} is not a column of the results; expected one of {list(table.columns)}")
+    ok = table["completed"].astype(bool)
+    xs, ys = sorted(table[x].unique()), sorted(table[y].unique())
+    grid = table[ok].pivot_table(index=y, columns=x, values=metric, aggfunc="mean").reindex(index=ys, columns=xs)
+    labels = {}
+    for i, vy in enumerate(ys):
+        for j, vx in enumerate(xs):
+            cell = table[(table[x] == vx) & (table[y] == vy)]
+            fails = int((~cell["completed"].astype(bool)).sum())
+            if fails == len(cell) and fails:
+                labels[(i, j)] = str(cell["verdict"].value_counts().index[0])
+            elif fails:
+                labels[(i, j)] = f"{fails}/{len(cell)} fail"
+    return xs, ys, np.asarray(grid.values, dtype=float), labels
 
 
 def write_table(table, path: str | os.PathLike[str]) -> Path:
@@ -122,4 +130,4 @@ def write_table(table, path: str | os.PathLike[str]) -> Path:
     return p
 
 
-__all__ = ["load_space", "plot_metric", "write_table"]
+__all__ = ["load_space", "metric_grid", "plot_metric", "write_table"]
