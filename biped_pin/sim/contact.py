@@ -32,8 +32,8 @@ from biped_pin.control.base import Controller, JointReference
 from biped_pin.errors import InvalidParameter, ModelLoadError
 from biped_pin.sim.contact_forces import sole_wrenches
 from biped_pin.sim.motor import MotorBank
-from biped_pin.sim.mujoco_model import mjcf
-from biped_pin.sim.mujoco_watch import Watch, press_to_floor, standing_trouble
+from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
+from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 
 Array = NDArray[np.float64]
@@ -70,6 +70,8 @@ class ContactPlant:
             (:func:`~biped_pin.sim.mujoco_watch.press_to_floor`). False starts from
             (4.15) as printed with the right sole just touching: the soles carry
             nothing while the law already holds the robot's weight.
+        solref, solimp: MuJoCo's contact parameters of the soles and the floor
+            (:data:`~biped_pin.sim.mujoco_model.CONTACT_SOLREF`, ``CONTACT_SOLIMP``).
     """
 
     bases = ("welded",)
@@ -78,7 +80,8 @@ class ContactPlant:
     def __init__(self, mode: str = "planar", friction: float = 1.0, settle: float = 0.5,
                  touching: tuple[str, ...] = ("right", "left"),
                  push: tuple[float, float, tuple[float, float, float]] | None = None,
-                 distribution: str = "right", substeps: int = SUBSTEPS, loaded: bool = True):
+                 distribution: str = "right", substeps: int = SUBSTEPS, loaded: bool = True,
+                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP):
         if mode not in ("planar", "3d"):
             raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
@@ -94,6 +97,7 @@ class ContactPlant:
         if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
         self.substeps, self.loaded = substeps, bool(loaded)
+        self.solref, self.solimp = contact_parameters(solref, solimp)
         self.name = f"contact-{mode}"
 
     def build(self, biped, motors: MotorBank, dt: float):
@@ -106,7 +110,8 @@ class ContactPlant:
         drag = gE + motors.r**2 * motors.fm  # back-EMF and motor friction [N m s/rad]
         soles = [(f"{leg}_sole", biped.sole_frame(leg), *np.ptp(biped.support_polygon(leg), axis=0))
                  for leg in ("right", "left")]
-        xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / self.substeps, motors.armature, drag)
+        xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / self.substeps, motors.armature, drag,
+                   solref=self.solref, solimp=self.solimp)
         model = mujoco.MjModel.from_xml_string(xml)
         for leg in ("right", "left"):
             if leg not in self.touching:

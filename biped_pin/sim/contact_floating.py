@@ -23,7 +23,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter, ModelLoadError
-from biped_pin.sim.mujoco_watch import Watch, press_to_floor, standing_trouble
+from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
+from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 
 Array = NDArray[np.float64]
@@ -81,6 +82,7 @@ class FloatingContactPlant:
         push: (start [s], end [s], force [N]): a world force on the base body over that
             interval of the walk's time.
         substeps: MuJoCo steps per control period (its step is ``dt / substeps``).
+        solref, solimp: MuJoCo's contact parameters of the soles and the floor.
     """
 
     bases = ("floating",)
@@ -88,13 +90,15 @@ class FloatingContactPlant:
     name = "contact-3d"
 
     def __init__(self, friction: float = 1.0, settle: float = 0.5, kp: float = 400.0, kv: float = 40.0,
-                 push: tuple[float, float, tuple[float, float, float]] | None = None, substeps: int = SUBSTEPS):
+                 push: tuple[float, float, tuple[float, float, float]] | None = None, substeps: int = SUBSTEPS,
+                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
         self.friction, self.settle, self.kp, self.kv, self.push = float(friction), float(settle), kp, kv, push
         if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
         self.substeps = substeps
+        self.solref, self.solimp = contact_parameters(solref, solimp)
 
     def build(self, biped, dt: float):
         """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""
@@ -103,7 +107,6 @@ class FloatingContactPlant:
         except ImportError as exc:
             raise ModelLoadError("MuJoCo is not installed (pip install 'biped-pin[contact]')") from exc
         from biped_pin.robot.erd import foot_spheres
-        from biped_pin.sim.mujoco_model import mjcf
 
         m = biped.model
         boxes, spheres = [], []
@@ -117,7 +120,8 @@ class FloatingContactPlant:
                 spheres.append((f"{leg}_sole", frame, [to_sole.act(c) for c in centres], radius))
             else:
                 boxes.append((f"{leg}_sole", frame, *np.ptp(biped.support_polygon(leg), axis=0)))
-        xml = mjcf(m, boxes, "3d", self.friction, dt / self.substeps, m.armature, np.zeros(m.nv), spheres)
+        xml = mjcf(m, boxes, "3d", self.friction, dt / self.substeps, m.armature, np.zeros(m.nv), spheres,
+                   solref=self.solref, solimp=self.solimp)
         model = mujoco.MjModel.from_xml_string(xml)
         return model, mujoco.MjData(model)
 

@@ -54,7 +54,8 @@ def _inertial(I: pin.Inertia) -> str:
 
 def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode: str, friction: float,
          timestep: float, armature: ArrayLike, damping: ArrayLike,
-         spheres: Sequence[tuple[str, str, ArrayLike, float]] = ()) -> str:
+         spheres: Sequence[tuple[str, str, ArrayLike, float]] = (),
+         solref: Sequence[float] = CONTACT_SOLREF, solimp: Sequence[float] = CONTACT_SOLIMP) -> str:
     """The MJCF text of a Pinocchio model of revolute joints, floating.
 
     Args:
@@ -71,6 +72,9 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
         timestep: MuJoCo's integration step [s].
         armature: Reflected rotor inertia per joint [kg m^2] (nv values).
         damping: Viscous damping per joint [N m s/rad] (nv values).
+        solref: MuJoCo's contact reference (time constant [s], damping ratio) of the
+            soles and the floor.
+        solimp: Their contact impedance (d0, d_width, width [m], midpoint, power).
     """
     if mode not in ("planar", "3d"):
         raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
@@ -92,13 +96,13 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
         geoms.setdefault(f.parentJoint, []).append(
             f'<geom name="{name}" type="box" size="{_v([length / 2, width / 2, SOLE_THICKNESS / 2])}" '
             f'pos="{_v(centre)}" quat="{_quat(f.placement.rotation)}" contype="2" conaffinity="1" condim="3" '
-            f'friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>'
+            f'friction="{friction:.17g} 0.005 0.0001" solref="{_v(solref)}" solimp="{_v(solimp)}"/>'
             f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
     for name, frame, centres, radius in spheres:
         f = model.frames[model.getFrameId(frame)]
         parts = [f'<geom name="{name}_{k}" type="sphere" size="{radius:.17g}" pos="{_v(f.placement.act(c))}" '
                  f'contype="2" conaffinity="1" condim="3" friction="{friction:.17g} 0.005 0.0001" '
-                 f'solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>'
+                 f'solref="{_v(solref)}" solimp="{_v(solimp)}"/>'
                  for k, c in enumerate(np.asarray(centres, dtype=float))]
         parts.append(f'<site name="{name}" pos="{_v(f.placement.translation)}" quat="{_quat(f.placement.rotation)}"/>')
         geoms.setdefault(f.parentJoint, []).append("".join(parts))
@@ -133,7 +137,7 @@ def mjcf(model: pin.Model, soles: Sequence[tuple[str, str, float, float]], mode:
   </option>
   <worldbody>
     <geom name="floor" type="plane" size="0 0 1" contype="1" conaffinity="1" condim="3"
-          friction="{friction:.17g} 0.005 0.0001" solref="{_v(CONTACT_SOLREF)}" solimp="{_v(CONTACT_SOLIMP)}"/>
+          friction="{friction:.17g} 0.005 0.0001" solref="{_v(solref)}" solimp="{_v(solimp)}"/>
     <body name="base">
       {root_joints}
       {_inertial(model.inertias[root])}

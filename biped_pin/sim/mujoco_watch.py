@@ -70,6 +70,26 @@ STANDING_FORCE = 10.0
 (the verdict's default ``Criteria.ground_force``)."""
 
 
+def contact_parameters(solref, solimp) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """MuJoCo's contact ``solref`` (time constant [s] > 0, damping ratio > 0) and ``solimp``
+    (d0, d_width in (0, 1), width [m] > 0, midpoint, power), checked.
+
+    Raises:
+        InvalidParameter: Another shape or value.
+    """
+    from biped_pin.errors import InvalidParameter
+
+    try:
+        ref, imp = tuple(float(v) for v in solref), tuple(float(v) for v in solimp)
+    except (TypeError, ValueError):
+        raise InvalidParameter(f"solref = {solref!r}, solimp = {solimp!r}: expected sequences of numbers") from None
+    if len(ref) != 2 or not all(np.isfinite(v) and v > 0 for v in ref):
+        raise InvalidParameter(f"solref = {solref!r}, expected (time constant [s] > 0, damping ratio > 0)")
+    if len(imp) != 5 or not all(np.isfinite(imp)) or not (0 < imp[0] < 1 and 0 < imp[1] < 1 and imp[2] > 0):
+        raise InvalidParameter(f"solimp = {solimp!r}, expected (d0, d_width in (0, 1), width [m] > 0, midpoint, power)")
+    return ref, imp
+
+
 def standing_trouble(force, soles: tuple[int, ...], weight: float) -> str | None:
     """What went wrong while a robot stood before its walk, or None: a sole of ``soles``
     (0 right, 1 left) that should carry it lifted off the floor, or the ground's force
@@ -118,4 +138,4 @@ def press_to_floor(model, data, height: int, vertical: int, ctrl: np.ndarray | N
     return hi
 
 
-__all__ = ["STANDING_FORCE", "WARNING_NAMES", "Watch", "press_to_floor", "standing_trouble"]
+__all__ = ["STANDING_FORCE", "WARNING_NAMES", "Watch", "contact_parameters", "press_to_floor", "standing_trouble"]
