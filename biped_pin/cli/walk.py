@@ -95,6 +95,8 @@ def view_verb(args: argparse.Namespace) -> int:
     robot = load_robot(log.robot)
     with serve(robot, log, host=args.host) as backend:
         print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
+        print(f"verdict: {log.verdict_line()}" + ("" if log.walks else " (the log, and the playback, end there)"),
+              flush=True)
         try:
             if args.seconds is not None:
                 time.sleep(args.seconds)

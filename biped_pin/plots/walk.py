@@ -75,10 +75,24 @@ def chapter_4_figures(logs: Mapping[str, StepLog], folder: str | os.PathLike[str
     return paths
 
 
+def verdicted(fig: Figure, log) -> Figure:
+    """The figure titled with the walk's verdict (its log ends there); a short log's
+    samples drawn as points, so that a walk failing at once still shows its one sample.
+    """
+    end = "" if log.walks else "; the walk, and these plots, end there"
+    fig.suptitle(f"verdict: {log.verdict_line()}{end}", fontsize=9)
+    if log.time.size < 20:
+        for ax in fig.axes:
+            for line in ax.get_lines():
+                if len(line.get_xdata()) <= log.time.size:  # the log's, not a limit drawn across the axes
+                    line.set_marker("o")
+    return fig
+
+
 def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None = None) -> list[Path]:
     """Figures of any robot's :class:`~biped_pin.gait.log.WalkLog`: joint tracking, CoG/CoM/ZMP in the
-    world with the soles, the ZMP margins, and (the thesis robot) the reaction torque with its limits.
-    Returns the PNG paths.
+    world with the soles, the ZMP margins, and (the thesis robot) the reaction torque with its limits,
+    each titled with the verdict. Returns the PNG paths.
     """
     p = THESIS_PARAMS if params is None else params
     out = Path(folder)
@@ -101,7 +115,7 @@ def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None
         axes.set_xlabel("t [s]")
         axes.set_title(f"{log.robot}: joint tracking ({log.controller}, {log.plant} plant)")
         axes.grid(True, alpha=0.3)
-    paths = [save(fig, out / "walk_joints.png")]
+    paths = [save(verdicted(fig, log), out / "walk_joints.png")]
 
     fig, (a, b) = plt.subplots(2, 1, figsize=(10, 6), sharex=True, constrained_layout=True)
     for ax, k, label in ((a, 0, "x"), (b, 1, "y")):
@@ -115,7 +129,7 @@ def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None
     a.legend(fontsize=8)
     a.set_title(f"{log.robot}: CoG, CoM and ZMP in the world")
     b.set_xlabel("t [s]")
-    paths.append(save(fig, out / "walk_cog_zmp.png"))
+    paths.append(save(verdicted(fig, log), out / "walk_cog_zmp.png"))
 
     fig, ax = plt.subplots(figsize=(10, 4), constrained_layout=True)
     finite = np.isfinite(log.zmp_margin)
@@ -128,7 +142,7 @@ def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None
     ax.set_title(f"{log.robot}: the ZMP inside the real support polygon (negative: outside)")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    paths.append(save(fig, out / "walk_margins.png"))
+    paths.append(save(verdicted(fig, log), out / "walk_margins.png"))
     if not thesis:
         return paths
 
@@ -142,5 +156,5 @@ def walk_figures(log, folder: str | os.PathLike[str], params: BipedParams | None
     ax.set_title("reaction torque at the stance ankle")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    paths.append(save(fig, out / "walk_reaction_torque.png"))
+    paths.append(save(verdicted(fig, log), out / "walk_reaction_torque.png"))
     return paths
