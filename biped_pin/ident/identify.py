@@ -134,6 +134,9 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
         if not (np.all(np.isfinite(log.current)) and np.all(np.isfinite(log.q))):
             raise InvalidInput(f"the {log.plant} log has no finite currents or joint angles (a diverged walk, "
                                "or a plant without motors) to identify from")
+        if log.time.size < 2:
+            raise InvalidInput(f"the log has {log.time.size} sample (its walk failed at once: {log.verdict_line()}); "
+                               "identification needs a motion")
         q, cur, volt = (log.q_ref if reference else log.q).copy(), log.current.copy(), log.voltage.copy()
         if noise is not None and not reference:
             q += rng.normal(0.0, noise[0], q.shape)
