@@ -84,7 +84,7 @@ def verdicted(fig: Figure, log) -> Figure:
     if log.time.size < 20:
         for ax in fig.axes:
             for line in ax.get_lines():
-                if len(line.get_xdata()) <= log.time.size:  # the log's, not a limit drawn across the axes
+                if np.size(line.get_xdata()) <= log.time.size:  # the log's, not a limit drawn across the axes
                     line.set_marker("o")
     return fig
 

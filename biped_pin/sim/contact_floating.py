@@ -173,44 +173,33 @@ class FloatingContactPlant:
         ctrl = np.zeros(model.nu)
         ctrl[smap.act] = np.clip(law.torque(q, v, *hold, ("right", "left")), -effort, effort)
         press_to_floor(model, data, 2, 2, ctrl)
-        failure = None
-        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
-        for s in range(int(round(self.settle / dt))):
-            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
-            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch,
-                                self.substeps)[1]
-            trouble = None if bad is not None else standing_trouble(sole_wrenches(model, data, feet)[0], (0, 1), weight)
-            if bad is not None or trouble is not None:
-                at = -self.settle + s * dt + (bad[0] * dt / self.substeps if bad is not None else dt)
-                failure = (at, f"while standing before the walk: {bad[1] if bad is not None else trouble}")
-                break
-        k = 0
+        start = sole_wrenches(model, data, feet)  # the loaded start's wrenches
+        failure = self._stand(model, data, smap, law, hold, effort, watch, feet, base, dt)
         if failure is not None:  # the log holds the start, the verdict when it failed
             Q[0], V[0], Qr[0], A[0], tau[0], step[0] = plan.q[0], zero, plan.q[0], np.nan, ctrl[smap.act], 0
+            sole_f[0], sole_cop[0], zmp[0] = start
             times[0], k = -self.settle, 1
-        for k, t in enumerate(times if failure is None else ()):
-            i = plan.index(t)
-            step[k] = which[i]
-            ref = plan.at(t)
-            R = data.xmat[base].reshape(3, 3)
-            Q[k], V[k] = smap.to_pin(data.qpos, data.qvel, R)
-            Qr[k] = ref[0]
-            sole_f[k], sole_cop[k], zmp[k] = sole_wrenches(model, data, feet)
-            if self.push is not None:
-                on = self.push[0] <= t < self.push[1]
-                data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
-            tau[k], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[k], V[k], effort, watch,
-                                         self.substeps)
-            A[k] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
-            if bad is not None:
-                A[k] = np.nan
-                failure = (t + bad[0] * dt / self.substeps, bad[1])
-                k += 1
-                break
-            if progress is not None and (k + 1 == n or which[plan.index(times[k + 1])] != which[i]):
-                progress(int(which[i]) + 1, len(phases))
         else:
-            k = n if failure is None else k
+            k = n
+            for j, t in enumerate(times):
+                i = plan.index(t)
+                step[j] = which[i]
+                ref = plan.at(t)
+                Q[j], V[j] = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
+                Qr[j] = ref[0]
+                sole_f[j], sole_cop[j], zmp[j] = sole_wrenches(model, data, feet)
+                if self.push is not None:
+                    on = self.push[0] <= t < self.push[1]
+                    data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
+                tau[j], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[j], V[j], effort, watch,
+                                             self.substeps)
+                A[j] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
+                if bad is not None:  # the run ends at MuJoCo's first warning
+                    A[j] = np.nan
+                    failure, k = (t + bad[0] * dt / self.substeps, bad[1]), j + 1
+                    break
+                if progress is not None and (j + 1 == n or which[plan.index(times[j + 1])] != which[i]):
+                    progress(int(which[i]) + 1, len(phases))
         ground = sole_f[:k].sum(axis=1)
         nan = np.full((k, pm.nv - 6), np.nan)
         return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], qdd=A[:k], q_ref=Qr[:k], tau=tau[:k],
@@ -218,6 +207,26 @@ class FloatingContactPlant:
                         sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool),
                         failure=failure)
+
+    def _stand(self, model, data, smap: StateMap, law, hold, effort: Array, watch: Watch, feet, base: int,
+               dt: float) -> tuple[float, str] | None:
+        """Stand ``settle`` seconds on both soles, reference held; a failure (time [s] before
+        the walk, what) if MuJoCo warned, a sole lifted or the ground's force blew up.
+        """
+        import mujoco
+
+        from biped_pin.sim.contact_forces import sole_wrenches
+
+        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
+        for s in range(int(round(self.settle / dt))):
+            q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
+            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch, self.substeps)[1]
+            if bad is not None:
+                return -self.settle + s * dt + bad[0] * dt / self.substeps, f"while standing before the walk: {bad[1]}"
+            trouble = standing_trouble(sole_wrenches(model, data, feet)[0], (0, 1), weight)
+            if trouble is not None:
+                return -self.settle + (s + 1) * dt, f"while standing before the walk: {trouble}"
+        return None
 
     @staticmethod
     def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array, effort: Array,
