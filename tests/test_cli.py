@@ -24,7 +24,7 @@ def test_walk_writes_every_output(tmp_path):
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "verdict: walks"
     names = sorted(p.name for p in tmp_path.iterdir())
-    assert names == [".biped-pin-outputs", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
+    assert names == [".biped-pin-walk-outputs", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png", "walk_reaction_torque.png"]
     assert "walked 1 of 1 steps: its CoM moved 0.15 m" in out.stdout and "replay.html" in out.stdout
     from biped_pin import WalkLog
@@ -145,7 +145,7 @@ def test_robots_verb():
 def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path):
     out = run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
-    assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".biped-pin-outputs") == [
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".biped-pin-walk-outputs") == [
         "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png", "walk_margins.png"]
     assert "talos_legs walked 1 of 1 steps" in out.stdout and "in the support polygon" in out.stdout
     from biped_pin import WalkLog
@@ -294,3 +294,22 @@ def test_the_installed_version_is_the_packages():
     import biped_pin
 
     assert importlib.metadata.version("biped-pin") == biped_pin.__version__
+
+
+def test_a_verb_never_removes_another_verbs_files_or_its_own_input(tmp_path):
+    """walk into D, then identify its log into the same D, then walk again: identify keeps
+    the walk's log, CSV, figures and replay (each verb has its own manifest), and the
+    second walk keeps identify's table; a file no verb wrote is never touched."""
+    from biped_pin import WalkLog
+
+    (tmp_path / "notes.txt").write_text("mine")
+    assert run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
+    walked = sorted(p.name for p in tmp_path.iterdir())
+    out = run("identify", str(tmp_path / "walk.npz"), "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    names = {p.name for p in tmp_path.iterdir()}
+    assert set(walked) <= names and {"identification.csv", "identification_torques.png"} <= names
+    assert WalkLog.load(tmp_path / "walk.npz").walks
+    assert run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
+    assert {"identification.csv", "identification_torques.png", "notes.txt"} <= {p.name for p in tmp_path.iterdir()}
+    assert (tmp_path / "notes.txt").read_text() == "mine"

@@ -58,9 +58,10 @@ def nonnegative_float(text: str) -> float:
     return number(text, 0.0, strict=False)
 
 
-MANIFEST = ".biped-pin-outputs"
-"""The list of files the last run wrote into an output folder (the next run removes
-those it does not write again, so no stale output is left beside fresh ones)."""
+MANIFEST = ".biped-pin-{verb}-outputs"
+"""The list of files a verb's last run wrote into an output folder, one per verb (the
+next run of the same verb removes those it does not write again, so no stale output is
+left beside fresh ones; it never touches another verb's files, or any other file)."""
 
 
 def output_folder(path: str, flag: str) -> Path:
@@ -94,30 +95,31 @@ class Staging:
 
     An interrupted or failed run removes the folder (and the output folder, if
     the run made it and it is empty): the output folder gets all of a run's files
-    or none. A run's files replace the previous run's; files the previous run
-    wrote (its manifest) that this one does not are removed.
+    or none. A run's files replace the previous run's of the same ``verb``; files
+    that run wrote (its manifest, :data:`MANIFEST`) that this one does not are
+    removed. Another verb's files, and files no verb wrote, are never touched.
     """
 
-    def __init__(self, out: Path):
-        self.out = out
+    def __init__(self, out: Path, verb: str):
+        self.out, self.manifest = out, MANIFEST.format(verb=verb)
         self.written: list[Path] = []
         self.made = not out.exists()
         out.mkdir(parents=True, exist_ok=True)
         self.dir = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
 
     def commit(self) -> list[Path]:
-        manifest = self.out / MANIFEST
+        manifest = self.out / self.manifest
         before = set(manifest.read_text(encoding="utf-8").split()) if manifest.is_file() else set()
         names = sorted(p.name for p in self.dir.iterdir())
-        (self.dir / MANIFEST).write_text("\n".join(names) + "\n", encoding="utf-8")
+        (self.dir / self.manifest).write_text("\n".join(names) + "\n", encoding="utf-8")
         moved = []
-        for name in names + [MANIFEST]:
+        for name in names + [self.manifest]:
             target = self.out / name
             (self.dir / name).replace(target)
-            if name != MANIFEST:
+            if name != self.manifest:
                 moved.append(target)
         self.dir.rmdir()
-        for stale in sorted(before - set(names) - {MANIFEST}):
+        for stale in sorted(before - set(names) - {self.manifest}):
             if "/" not in stale:
                 (self.out / stale).unlink(missing_ok=True)
         return moved

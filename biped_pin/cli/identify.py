@@ -52,7 +52,7 @@ def identify_verb(args: argparse.Namespace) -> int:
     if idn.is_physical is not None:
         print("the estimate is " + ("physical" if idn.is_physical else
                                     "NOT physical: no robot with positive masses and inertias reproduces it"))
-    stage = Staging(out)
+    stage = Staging(out, "identify")
     with stage as tmp:
         with open(tmp / "identification.csv", "w", newline="", encoding="utf-8") as fh:
             csv.writer(fh).writerows(rows)

@@ -73,7 +73,7 @@ def figures(args: argparse.Namespace) -> int:
     refs, jt = thesis_step(robot)
     pend = SpringFootPendulum()
     plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
-    stage = Staging(output_folder(args.out, "--out"))
+    stage = Staging(output_folder(args.out, "--out"), "figures")
     with stage as folder:
         chapter_3_figures(plan, refs, folder)
         laws = thesis_controllers(robot)

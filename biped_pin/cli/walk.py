@@ -57,7 +57,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     if samples > MAX_SAMPLES:
         usage(f"argument --duration: {n + 1} phases of {gait.duration} s at --dt {args.dt} s make {samples:.3g} samples, "
               f"more than {MAX_SAMPLES:.0e}")
-    stage = Staging(out)
+    stage = Staging(out, "walk")
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
