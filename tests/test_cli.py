@@ -313,3 +313,23 @@ def test_a_verb_never_removes_another_verbs_files_or_its_own_input(tmp_path):
     assert run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
     assert {"identification.csv", "identification_torques.png", "notes.txt"} <= {p.name for p in tmp_path.iterdir()}
     assert (tmp_path / "notes.txt").read_text() == "mine"
+
+
+def test_view_refuses_an_empty_host_warns_off_loopback_and_never_reads_a_logs_robot_as_a_path(tmp_path):
+    """--host "" would bind every interface: refused (exit 2, one line); a log whose robot
+    field is a path is refused (exit 1, one line) without reading that path; any other address
+    than loopback is served with a warning naming it."""
+    import numpy as np
+
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
+    empty = run("view", str(tmp_path / "walk.npz"), "--host", "")
+    assert empty.returncode == 2 and "--host" in empty.stderr and len(empty.stderr.strip().splitlines()) == 1
+    with np.load(tmp_path / "walk.npz") as z:
+        fields = dict(z)
+    fields["robot"] = np.array("/etc/passwd")
+    np.savez(tmp_path / "hostile.npz", **fields)
+    hostile = run("view", str(tmp_path / "hostile.npz"), "--seconds", "1")
+    assert hostile.returncode == 1 and "not a registry robot" in hostile.stderr, hostile.stderr
+    assert len(hostile.stderr.strip().splitlines()) == 1
+    exposed = run("view", str(tmp_path / "walk.npz"), "--host", "0.0.0.0", "--seconds", "0.5")
+    assert exposed.returncode == 0 and "warning: serving on 0.0.0.0" in exposed.stderr, exposed.stderr

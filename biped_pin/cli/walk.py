@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 
 from biped_pin.cli.common import Staging, Terminated, output_folder, progress_bar, report, usage
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+"""Addresses that serve this machine only."""
 
 MAX_SAMPLES = 5e6
 """The most samples one walk logs from the command line (about 6 GB of log)."""
@@ -87,13 +91,23 @@ def summary_line(name: str, n_steps: int, log) -> str:
 
 def view_verb(args: argparse.Namespace) -> int:
     """Serve a saved walk log of any robot for live playback."""
+    from biped_pin.errors import InvalidInput
     from biped_pin.gait.log import WalkLog
-    from biped_pin.robot.registry import load_robot
+    from biped_pin.robot.registry import REGISTRY, load_robot
     from biped_pin.viewer import serve
 
+    host = args.host.strip()
+    if not host:
+        usage("argument --host: an empty address binds every interface; name one (127.0.0.1: this machine only)")
     log = WalkLog.load(args.log)
+    if log.robot not in REGISTRY:  # a name, never a path: the log is input, not a pointer to files to read
+        raise InvalidInput(f"{args.log}: the log's robot {log.robot!r} is not a registry robot; expected one of "
+                           f"{sorted(REGISTRY)}")
     robot = load_robot(log.robot)
-    with serve(robot, log, host=args.host) as backend:
+    if host not in LOOPBACK:
+        print(f"biped-pin: warning: serving on {host}, not on this machine's loopback: anyone who can reach "
+              f"{host} sees this playback", file=sys.stderr)
+    with serve(robot, log, host=host) as backend:
         print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
         print(f"verdict: {log.verdict_line()}" + ("" if log.walks else " (the log, and the playback, end there)"),
               flush=True)
