@@ -333,3 +333,17 @@ def test_view_refuses_an_empty_host_warns_off_loopback_and_never_reads_a_logs_ro
     assert len(hostile.stderr.strip().splitlines()) == 1
     exposed = run("view", str(tmp_path / "walk.npz"), "--host", "0.0.0.0", "--seconds", "0.5")
     assert exposed.returncode == 0 and "warning: serving on 0.0.0.0" in exposed.stderr, exposed.stderr
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--distance", "1e9"], "--distance"),
+    (["--robot", "g1", "--planner", "mpc", "--to", "1e9,0,0"], "--to"),
+    (["--robot", "g1", "--planner", "mpc", "--to", "nan,0,0"], "--to"),
+])
+def test_unbounded_walks_are_refused_before_any_work(tmp_path, args, flag):
+    """A distance or a target converted to steps is held to --max-steps before anything is
+    built for it (no state machine or footsteps of billions of steps): exit 2, one line."""
+    out = run("walk", *args, "--out", str(tmp_path / "o"), timeout=60)
+    assert out.returncode == 2 and flag in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert not (tmp_path / "o").exists()
+

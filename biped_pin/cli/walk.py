@@ -48,6 +48,9 @@ def walk_verb(args: argparse.Namespace) -> int:
         if args.distance < gait.advance:
             usage(f"argument --distance: {args.distance} m is shorter than one step ({gait.advance} m)")
         n, rest = steps_for_distance(args.distance, gait)
+        if n > args.max_steps:  # before anything is built for them
+            usage(f"argument --distance: {args.distance} m takes {n} steps of {gait.advance} m, more than "
+                  f"{args.max_steps} (--max-steps raises the limit)")
         print(f"target {args.distance} m ahead: {n} steps of {gait.advance} m, stopping {rest:.3f} m short")
     else:
         n = args.steps
@@ -65,7 +68,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
-                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps)
+                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps)
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
@@ -136,6 +139,7 @@ def _footsteps(args, robot):
         usage("arguments --side-steps/--to need --planner preview or mpc")
     import pinocchio as pin
 
+    from biped_pin.errors import InvalidParameter
     from biped_pin.planners.footsteps import Footstep, side_steps, to_target
 
     d = robot.model.createData()
@@ -148,7 +152,10 @@ def _footsteps(args, robot):
         x, y, yaw = (float(v) for v in to.split(","))
     except ValueError:
         usage(f"argument --to: {to!r}, expected X,Y,YAW (m, m, rad), e.g. 0.4,0.2,0.5")
-    return to_target(right, left, x, y, yaw, max_length=0.1, max_yaw=0.2)
+    try:
+        return to_target(right, left, x, y, yaw, max_length=0.1, max_yaw=0.2, max_steps=args.max_steps)
+    except InvalidParameter as exc:
+        usage(f"argument --to: {to!r}: {exc}")
 
 
 __all__ = ["summary_line", "view_verb", "walk_verb"]

@@ -77,11 +77,12 @@ def side_steps(right: Footstep, left: Footstep, n: int, width: float) -> list[Fo
 
 
 def to_target(right: Footstep, left: Footstep, x: float, y: float, yaw: float, max_length: float = 0.2,
-              max_yaw: float = 0.3, spacing: float | None = None) -> list[Footstep]:
+              max_yaw: float = 0.3, spacing: float | None = None, max_steps: int | None = None) -> list[Footstep]:
     """Footsteps to a target pose of the feet's midpoint (x, y [m], yaw [rad]): the path
     straight from the midpoint to the target, the heading turned evenly, no step longer
     than ``max_length`` [m] nor turning more than ``max_yaw`` [rad]; the feet ``spacing``
-    [m] apart (their current spacing by default), side by side at the end.
+    [m] apart (their current spacing by default), side by side at the end. A target that
+    takes more than ``max_steps`` steps (changes of support) is refused before any is made.
     """
     _check(x=x, y=y, yaw=yaw, max_length=max_length, max_yaw=max_yaw)
     if max_length <= 0 or max_yaw <= 0:
@@ -90,6 +91,8 @@ def to_target(right: Footstep, left: Footstep, x: float, y: float, yaw: float, m
     mx, my, myaw = (right.x + left.x) / 2, (right.y + left.y) / 2, (right.yaw + left.yaw) / 2
     dist, turn = math.hypot(x - mx, y - my), yaw - myaw
     n = max(1, math.ceil(dist / max_length), math.ceil(abs(turn) / max_yaw))
+    if max_steps is not None and 2 * n - 1 > max_steps:
+        raise InvalidParameter(f"the target takes {2 * n - 1} steps, more than max_steps = {max_steps}")
     out, side = [], "left" if turn >= 0 else "right"
     for k in range(1, 2 * n + 1):
         s = min(1.0, math.ceil(k / 2) / n)
