@@ -165,8 +165,27 @@ def test_cli_bad_space_exits_with_one_line(tmp_path):
     space.write_text("[grid]\nwings = [2]\n")
     run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--out", str(tmp_path / "r.csv")],
                          capture_output=True, text=True, timeout=60)
-    assert run.returncode == 1
+    assert run.returncode == 2
     assert len(run.stderr.strip().splitlines()) == 1 and "wings" in run.stderr
+
+
+@pytest.mark.parametrize("line, words", [
+    ("dt = [0.5]", "control period in (0, 0.1]"),
+    ("n_steps = [1000]", "from 1 to 200"),
+    ("n_steps = [1e20]", "from 1 to 200"),
+    ("poles = [[1.0, -2.0, -3.0, -4.0]]", "stable poles"),
+    ('robot = ["bolt"]', "cannot walk here"),
+    ("duration = [1e5]", "more than 5e+06"),
+])
+def test_a_sweep_refuses_before_any_walk_what_walk_refuses(tmp_path, line, words):
+    """The values walk() refuses are refused by the sweep too, at once and with exit 2 (before,
+    they were rows with a reason, and a 1e5 s duration ran out of memory)."""
+    space = tmp_path / "space.toml"
+    space.write_text(f"[grid]\n{line}\n")
+    run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--out", str(tmp_path / "r.csv")],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and words in run.stderr and len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["space.toml"]
 
 
 def _processes_with(text: str) -> list[str]:

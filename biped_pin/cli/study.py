@@ -14,6 +14,7 @@ SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz 
 
 
 def sweep_verb(args: argparse.Namespace) -> int:
+    from biped_pin.errors import InvalidParameter
     from biped_pin.study.files import load_space, plot_metric, write_table
     from biped_pin.study.sweep import METRICS, PARAMETERS, expand, sweep
 
@@ -31,8 +32,11 @@ def sweep_verb(args: argparse.Namespace) -> int:
                 usage(f"argument {flag}: unknown parameter {name!r}; expected one of {sorted(PARAMETERS)}")
     if args.scheduler and not args.scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
         usage(f"argument --scheduler: {args.scheduler!r} is not a scheduler address, expected tcp://HOST:PORT")
-    space, fixed = load_space(args.space)
-    samples = expand(space, fixed, args.max_samples)  # a bad space stops here, before any work
+    try:  # a bad space is a usage error, found before any walk: the same checks walk() makes
+        space, fixed = load_space(args.space)
+        samples = expand(space, fixed, args.max_samples)
+    except InvalidParameter as exc:
+        usage(f"argument SPACE: {args.space}: {exc}")
     workers = 1 if args.workers == 1 else (args.workers or os.cpu_count() or 1)
     if len(samples) > 1000:
         phases = sum(int(s["n_steps"]) + 1 for s in samples)

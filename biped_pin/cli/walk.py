@@ -11,15 +11,13 @@ from biped_pin.cli.common import Staging, Terminated, output_folder, progress_ba
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 """Addresses that serve this machine only."""
 
-MAX_SAMPLES = 5e6
-"""The most samples one walk logs from the command line (about 6 GB of log)."""
 
 
 def walk_verb(args: argparse.Namespace) -> int:
     """Walk any registry robot; write its log (npz, csv), figures and replay."""
     from dataclasses import replace
 
-    from biped_pin.gait.engine import default_gait, walk
+    from biped_pin.gait.engine import MAX_WALK_SAMPLES, default_gait, walk, walk_samples
     from biped_pin.gait.params import steps_for_distance
     from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
     from biped_pin.gait.verdict import Criteria
@@ -60,10 +58,10 @@ def walk_verb(args: argparse.Namespace) -> int:
     controller = args.controller or "ct"
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
-    samples = (n + 1) * (gait.duration + gait.ds_duration) / args.dt
-    if samples > MAX_SAMPLES:
+    samples = walk_samples(n, gait, args.dt)
+    if samples > MAX_WALK_SAMPLES:
         usage(f"argument --duration: {n + 1} phases of {gait.duration} s at --dt {args.dt} s make {samples:.3g} samples, "
-              f"more than {MAX_SAMPLES:.0e}")
+              f"more than {MAX_WALK_SAMPLES:.0e}")
     stage = Staging(out, "walk")
     with stage as folder:
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,

@@ -37,6 +37,16 @@ MAX_STEPS = 200
 """The most steps one walk takes unless ``max_steps`` says otherwise (a thesis
 step at 1 kHz logs about 2.4 MB; 200 steps about 0.5 GB)."""
 
+MAX_WALK_SAMPLES = 5_000_000
+"""The most samples one walk logs ((n_steps + 1) phases of single plus double support at
+``dt``; about 6 GB of log), checked before any work."""
+
+
+def walk_samples(n_steps: int, gait: WalkGait, dt: float) -> float:
+    """How many samples a walk of ``n_steps`` logs at control period ``dt`` [s]."""
+    return (n_steps + 1) * (gait.duration + gait.ds_duration) / dt
+
+
 MIN_GRAVITY = 0.1  # [m/s^2] below it a walk has no ground reaction to speak of
 MIN_MASS = 0.1  # [kg] the lightest robot a walk takes
 
@@ -125,6 +135,9 @@ def walk(
     g = default_gait(robot) if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
+    if walk_samples(n_steps, g, dt) > MAX_WALK_SAMPLES:
+        raise InvalidParameter(f"{n_steps + 1} phases of {g.duration + g.ds_duration} s at dt = {dt} s make "
+                               f"{walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
     crit = Criteria() if criteria is None else criteria
     p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction)
     law: Controller | str = controller
@@ -211,4 +224,5 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
     return walk(robot, n, g, **kwargs)
 
 
-__all__ = ["CONTROLLERS", "MAX_STEPS", "actuator_limits", "default_gait", "plan", "walk", "walk_to"]
+__all__ = ["CONTROLLERS", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits", "default_gait", "plan", "walk", "walk_samples",
+           "walk_to"]

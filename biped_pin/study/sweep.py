@@ -65,21 +65,47 @@ def _choices(name: str) -> list[str] | None:
 
 
 def _check_value(name: str, value: Any) -> None:
+    """The checks :func:`~biped_pin.gait.engine.walk` makes of the same value, before any walk."""
+    from biped_pin.gait.engine import MAX_STEPS
+
     choices = _choices(name)
     if choices is not None:
         if value not in choices:
             raise InvalidParameter(f"parameter {name} = {value!r}, expected one of {choices}")
+        if name == "robot":
+            from biped_pin.robot.registry import REGISTRY
+
+            spec = REGISTRY[value][0]
+            if not spec.walkable:
+                raise InvalidParameter(f"parameter robot = {value!r} cannot walk here: {spec.why}")
         return
     if name in ("poles", "observer_poles"):
-        if not (isinstance(value, (list, tuple)) and len(value) == 4 and all(isinstance(v, (int, float)) for v in value)):
-            raise InvalidParameter(f"parameter {name} = {value!r}, expected 4 numbers")
+        if not (isinstance(value, (list, tuple)) and len(value) == 4
+                and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v < 0
+                        for v in value)):
+            raise InvalidParameter(f"parameter {name} = {value!r}, expected 4 finite negative numbers (stable "
+                                   "poles) [1/s]")
         return
     if name == "n_steps":
-        if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-            raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number >= 1")
+        if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_STEPS:
+            raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number from 1 to {MAX_STEPS}")
         return
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value <= 0:
         raise InvalidParameter(f"parameter {name} = {value!r}, expected a finite number > 0")
+    if name == "dt" and value > 0.1:
+        raise InvalidParameter(f"parameter dt = {value!r} s, expected a control period in (0, 0.1] s")
+
+
+def _check_size(sample: Mapping[str, Any]) -> None:
+    """A sample's walk logs no more than a walk accepts (before any walk runs)."""
+    from biped_pin.gait.engine import MAX_WALK_SAMPLES, walk_samples
+    from biped_pin.gait.params import FLOATING_GAIT, WalkGait
+
+    gait = WalkGait() if sample.get("robot", "thesis") == "thesis" else FLOATING_GAIT
+    gait = replace(gait, **{k: float(sample[k]) for k in ("duration", "stride") if k in sample})
+    n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]))
+    if n > MAX_WALK_SAMPLES:
+        raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
 
 
 MAX_SAMPLES = 100_000
@@ -123,6 +149,7 @@ def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
             raise InvalidParameter(f"unknown parameter(s) {sorted(unknown)}; expected some of {sorted(PARAMETERS)}")
         for name, value in full.items():
             _check_value(name, value)
+        _check_size(full)
         out.append(full)
     return out
 
