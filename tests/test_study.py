@@ -330,3 +330,15 @@ def test_a_floating_robots_sweep_runs_the_engine_it_is_given():
         assert np.isclose(rows.loc["compiled", m], rows.loc["python", m], rtol=1e-12, atol=1e-12), m
     assert rows.loc["closed-form", "verdict"] == "refused"
     assert "closed-form" in rows.loc["closed-form", "reason"]
+
+
+def test_more_workers_than_walks_or_cores_are_not_started(tmp_path):
+    """--workers 64 for 3 walks starts no more processes than the walks (and at most two per
+    core), and says so on one line."""
+    space = tmp_path / "s.toml"
+    space.write_text('[grid]\nstride = [0.2, 0.25, 0.3]\n[fixed]\nn_steps = 1\njudge = "sagittal"\n')
+    run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "64", "--out",
+                          str(tmp_path / "r.csv")], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr
+    assert "--workers 64: 3 local worker(s)" in run.stderr or "--workers 64: 2 local worker(s)" in run.stderr \
+        or "local worker(s), at most 2 per core (1)" in run.stderr, run.stderr

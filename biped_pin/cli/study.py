@@ -10,6 +10,7 @@ from pathlib import Path
 
 from biped_pin.cli.common import Terminated, output_file, usage
 
+WORKERS_PER_CORE = 2  # a sweep's local workers at most: more only share the cores and the memory
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
 
 
@@ -37,7 +38,11 @@ def sweep_verb(args: argparse.Namespace) -> int:
         samples = expand(space, fixed, args.max_samples)
     except InvalidParameter as exc:
         usage(f"argument SPACE: {args.space}: {exc}")
-    workers = 1 if args.workers == 1 else (args.workers or os.cpu_count() or 1)
+    cores = os.cpu_count() or 1
+    workers = 1 if args.workers == 1 else min(args.workers or cores, WORKERS_PER_CORE * cores, len(samples))
+    if args.workers and workers < args.workers and not args.scheduler:
+        print(f"biped-pin: note: --workers {args.workers}: {workers} local worker(s), at most {WORKERS_PER_CORE} per "
+              f"core ({cores}) and no more than the {len(samples)} walks", file=sys.stderr)
     if len(samples) > 1000:
         phases = sum(int(s["n_steps"]) + 1 for s in samples)
         hours = phases * SECONDS_PER_PHASE / workers / 3600
@@ -58,7 +63,7 @@ def sweep_verb(args: argparse.Namespace) -> int:
     else:
         from biped_pin.study.sweep import default_executor
 
-        executor = default_executor(args.workers) if args.workers != 1 else "serial"
+        executor = default_executor(workers) if workers != 1 else "serial"
     store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
     finished = False
     try:
