@@ -347,3 +347,14 @@ def test_unbounded_walks_are_refused_before_any_work(tmp_path, args, flag):
     assert out.returncode == 2 and flag in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert not (tmp_path / "o").exists()
 
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--robot", "talos_legs", "--controller", "pd"], "--controller"),
+    (["--robot", "talos_legs", "--plant", "contact-planar"], "--plant"),
+    (["--robot", "g1", "--plant", "welded"], "--plant"),
+])
+def test_a_law_or_plant_the_robot_cannot_take_is_a_usage_error(tmp_path, args, flag):
+    out = run("walk", *args, "--out", str(tmp_path / "o"), timeout=60)
+    assert out.returncode == 2 and f"argument {flag}" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

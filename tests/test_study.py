@@ -123,6 +123,13 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, serial):
     _same(serial, resumed)
     again = sweep(SPACE, executor="serial", progress=False, store=store, fixed=FIXED)
     assert again.attrs["computed"] == 0
+    # Rows of other code (another version, an edit), or with no row in them, are recomputed, not trusted.
+    lines = store.read_text().splitlines()
+    other = [json.dumps({**json.loads(x), "_code": "another"}) for x in lines if x.startswith("{") and "_code" in x]
+    store.write_text("\n".join(other + ['{}', '[1, 2]', '"x"', '{"sample_id": "bare"}']) + "\n")
+    redone = sweep(SPACE, executor="serial", progress=False, store=store, fixed=FIXED)
+    assert redone.attrs["computed"] == 4
+    _same(serial, redone)
 
 
 @pytest.mark.parametrize("space, words", [

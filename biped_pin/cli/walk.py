@@ -35,6 +35,17 @@ def walk_verb(args: argparse.Namespace) -> int:
         usage(f"argument --steps: {args.steps} steps is more than {args.max_steps} (--max-steps raises the limit; "
               "a thesis step logs about 2.4 MB)")
     robot = load_robot(args.robot)
+    if robot.base == "floating" and args.controller not in (None, "ct"):
+        usage(f"argument --controller: {args.controller!r}: a floating-base robot is tracked by contact-consistent "
+              "computed torque, expected 'ct'")
+    if args.plant is not None:
+        from biped_pin.errors import InvalidParameter
+        from biped_pin.sim.factory import get_plant
+
+        try:
+            get_plant(args.plant, robot.base, args.friction)
+        except InvalidParameter as exc:
+            usage(f"argument --plant: {exc}")
     given = {k: v for k, v in (("duration", args.duration), ("stride", args.stride), ("apex_height", args.apex),
                                ("lateral_shift", args.lateral_shift)) if v is not None}
     gait = replace(default_gait(robot), **given)
@@ -110,8 +121,8 @@ def view_verb(args: argparse.Namespace) -> int:
               f"{host} sees this playback", file=sys.stderr)
     with serve(robot, log, host=host) as backend:
         print(f"live playback at {backend.url} (Ctrl-C to stop)", flush=True)
-        print(f"verdict: {log.verdict_line()}" + ("" if log.walks else " (the log, and the playback, end there)"),
-              flush=True)
+        ends = not log.walks and log.time[-1] <= log.verdict_time + 1e-9
+        print(f"verdict: {log.verdict_line()}" + (" (the log, and the playback, end there)" if ends else ""), flush=True)
         try:
             if args.seconds is not None:
                 time.sleep(args.seconds)

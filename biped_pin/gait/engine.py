@@ -161,12 +161,14 @@ def walk(
 def actuator_limits(robot: Biped, motors: MotorBank | None = None) -> Limits:
     """What the robot's actuators can give: the thesis robot's motors their supply
     voltage (Table 4.1's motors when ``motors`` is None); a floating-base robot's
-    joints their model's ``effortLimit`` [N m] and ``velocityLimit`` [rad/s].
+    joints their model's ``effortLimit`` [N m]; every robot's joints their model's
+    ``velocityLimit`` [rad/s].
     """
     m = robot.robot.model
     if robot.base == "welded":
         bank = MotorBank() if motors is None else motors
-        return Limits(tuple(m.names[1:]), voltage=np.asarray(bank.v_max, dtype=float))
+        return Limits(tuple(m.names[1:]), voltage=np.asarray(bank.v_max, dtype=float),
+                      speed=np.array(m.velocityLimit, dtype=float))
     return Limits(tuple(m.names[2:]), torque=np.array(m.effortLimit[6:], dtype=float),
                   speed=np.array(m.velocityLimit[6:], dtype=float))
 

@@ -168,9 +168,8 @@ def until(log: WalkLog, time: float) -> WalkLog:
     if not np.isfinite(time):
         return log
     n = max(int(np.searchsorted(log.time, time, side="right")), 1)
-    if n == log.time.size:
-        return log
-    per_sample = {f.name: getattr(log, f.name)[:n] for f in fields(log) if f.name not in PER_WALK}
+    per_sample = {f.name: getattr(log, f.name)[:n] for f in fields(log) if f.name not in PER_WALK} \
+        if n < log.time.size else {}
     return replace(log, **per_sample, transitions=log.transitions[log.transitions[:, 0] <= time])
 
 

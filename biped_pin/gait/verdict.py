@@ -166,7 +166,8 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     if weight is not None and weight > 0:
         force = np.linalg.norm(log.ground_force, axis=1)
         first("diverged", ~(force <= criteria.ground_force * weight),
-              lambda k: f"ground force {force[k]:.4g} N, {force[k] / weight:.3g} times the robot's weight")
+              lambda k: f"ground force {force[k]:.4g} N, {force[k] / weight:.3g} times the robot's weight"
+              if np.isfinite(force[k]) else "a non-finite ground force (the law's torques or the state went bad)")
     nu = log.tau.shape[1]
     if n > 1:
         speed = np.zeros((n, nu))

@@ -15,9 +15,12 @@ the depth at which the contact carries the robot at rest.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 import numpy as np
+
+_CLOCK = re.compile(r"\s*Time = [-0-9.eE+]+\.?")
 
 WARNING_NAMES = {
     "mjWARN_INERTIA": "a body's inertia is not positive definite",
@@ -57,12 +60,16 @@ class Watch:
         """What went wrong, or None: the first of MuJoCo's warnings that ``data`` counted."""
         import mujoco
 
-        for name, meaning in WARNING_NAMES.items():
-            w = data.warning[int(getattr(mujoco.mjtWarning, name))]
-            if w.number > 0:
-                text = f"; {self.messages[-1].strip()}" if self.messages else ""
-                return f"MuJoCo {name} ({meaning}, index {w.lastinfo}{text})"
-        return None
+        counted = [(name, meaning, data.warning[int(getattr(mujoco.mjtWarning, name))])
+                   for name, meaning in WARNING_NAMES.items()]
+        counted = [c for c in counted if c[2].number > 0]
+        if not counted:
+            return None
+        name, meaning, w = counted[0]
+        also = "".join(f", then {c[0]}" for c in counted[1:])
+        # MuJoCo's own text, without its clock (which counts the standing phase too).
+        text = f"; {_CLOCK.sub('', self.messages[0]).strip()}" if self.messages else ""
+        return f"MuJoCo {name} ({meaning}, index {w.lastinfo}{also}{text})"
 
 
 STANDING_FORCE = 10.0

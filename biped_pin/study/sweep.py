@@ -30,6 +30,7 @@ import numpy as np
 
 from biped_pin.errors import BipedError, InvalidParameter
 from biped_pin.study.metrics import METRICS, walk_metrics
+from biped_pin.study.store import read_store, stored_line
 
 GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift")
 PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "length", "foot_inertia": "foot_inertia"}
@@ -242,25 +243,6 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
     return row
 
 
-def _read_store(path: Path) -> dict[str, dict[str, Any]]:
-    rows: dict[str, dict[str, Any]] = {}
-    if not path.exists():
-        return rows
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                r = json.loads(line)
-            except json.JSONDecodeError:
-                continue  # a line cut by an interruption: that sample runs again
-            if not isinstance(r, dict) or not set(METRICS) <= set(r):
-                continue  # a row of another version's metrics: that sample runs again
-            rows[r["sample_id"]] = r
-    return rows
-
-
 def _worker_start(parent: int) -> None:
     """In each pool worker: leave Ctrl-C to the parent (it cancels the sweep), and
     end this worker as soon as the parent is gone, whatever killed it (kill -9 included).
@@ -319,7 +301,7 @@ def sweep(
         raise InvalidParameter(f"unknown metric(s) {sorted(bad)}; expected some of {list(METRICS)}")
     ids = [sample_id(s) for s in samples]
     path = Path(store) if store is not None else None
-    done = _read_store(path) if path is not None else {}
+    done = read_store(path) if path is not None else {}
     todo = [(i, s) for i, s in zip(ids, samples) if i not in done]
     total = len(samples)
 
@@ -354,7 +336,7 @@ def sweep(
             computed += 1
             count += 1
             if fh is not None:
-                fh.write(json.dumps(row, default=float) + "\n")
+                fh.write(stored_line(row))
                 fh.flush()
             report(count, total)
 

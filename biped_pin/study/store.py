@@ -1,0 +1,64 @@
+"""A sweep's resume file: one JSON row per finished walk, each tagged with the code that computed it."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+from typing import Any
+
+from biped_pin.study.metrics import METRICS
+
+
+def read_store(path: Path) -> dict[str, dict[str, Any]]:
+    """The rows a resume file holds, by sample id: those of this code with every metric
+    (a line an interruption cut, a row of other code or of other metrics is left out, and
+    its sample runs again).
+    """
+    rows: dict[str, dict[str, Any]] = {}
+    if not path.exists():
+        return rows
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            line = line.strip()
+            if not line:
+                continue
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue  # a line cut by an interruption: that sample runs again
+            if not isinstance(r, dict) or not set(METRICS) <= set(r) or r.pop(CODE_KEY, None) != code_version() \
+                    or not isinstance(r.get("sample_id"), str):
+                continue  # a row of other code (or no row): that sample runs again
+            rows[r["sample_id"]] = r
+    return rows
+
+
+CODE_KEY = "_code"
+"""The key of a stored row's :func:`code_version` in a resume file (not a table column)."""
+
+
+def code_version() -> str:
+    """A digest of biped-pin's own Python sources: a resume file's row is reused only by
+    the code that computed it (a sweep resumed after an upgrade or an edit recomputes).
+    """
+    global _CODE
+    if _CODE is None:
+        root = Path(__file__).resolve().parents[1]
+        h = hashlib.sha1()
+        for p in sorted(root.rglob("*.py")):
+            h.update(p.relative_to(root).as_posix().encode())
+            h.update(p.read_bytes())
+        _CODE = h.hexdigest()[:16]
+    return _CODE
+
+
+_CODE: str | None = None
+
+
+def stored_line(row: dict[str, Any]) -> str:
+    """The resume file's line of a finished row, tagged with :func:`code_version`."""
+    return json.dumps({**row, CODE_KEY: code_version()}, default=float) + "\n"
+
+
+__all__ = ["CODE_KEY", "code_version", "read_store", "stored_line"]
