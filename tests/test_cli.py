@@ -163,16 +163,18 @@ def test_walk_robot_that_cannot_is_refused_clearly(tmp_path, robot, words):
     assert out.returncode == 2 and words in out.stderr and len(out.stderr.strip().splitlines()) == 1
 
 
-def test_sigterm_stops_the_view_server(tmp_path):
+@pytest.mark.parametrize("sig, code", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_stops_the_view_server(tmp_path, sig, code):
+    """SIGTERM exits 143 and Ctrl-C 130 (as every verb), the server stopped with it."""
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
     proc = subprocess.Popen([*CLI, "view", str(tmp_path / "walk.npz")], stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     first = proc.stdout.readline()
     assert "http://127.0.0.1:" in first
     port = int(first.split("127.0.0.1:")[1].split("/")[0])
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 143, err
+    assert proc.returncode == code, err
     eventually(lambda: "biped_pin.viewer.server" not in subprocess.run(["ps", "-eo", "args"], capture_output=True,
                                                                       text=True).stdout, "the view server gone")
     import socket
@@ -358,3 +360,27 @@ def test_a_law_or_plant_the_robot_cannot_take_is_a_usage_error(tmp_path, args, f
     out = run("walk", *args, "--out", str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and f"argument {flag}" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGHUP])
+def test_view_killed_leaves_no_server_behind(tmp_path, sig):
+    """kill -9 (or a hang-up) of `biped-pin view`: its meshcat server notices its parent is
+    gone and ends too, instead of listening on as an orphan."""
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
+    proc = subprocess.Popen([*CLI, "view", str(tmp_path / "walk.npz")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    assert "http://127.0.0.1:" in proc.stdout.readline()
+
+    def servers() -> list[str]:
+        out = subprocess.run(["ps", "--ppid", str(proc.pid), "-o", "pid="], capture_output=True, text=True).stdout
+        return out.split()
+
+    children = eventually(servers, "the view's server process")
+    os.kill(proc.pid, sig)
+    proc.communicate(timeout=30)
+
+    def gone() -> bool:
+        return all(not os.path.exists(f"/proc/{pid}") or "zombie" in open(f"/proc/{pid}/status").read().lower()
+                   for pid in children)
+
+    eventually(gone, "the orphaned server ended", timeout=30)

@@ -132,9 +132,11 @@ def view_verb(args: argparse.Namespace) -> int:
         except Terminated:
             raise  # SIGTERM: the server is stopped on the way out, exit 143
         except KeyboardInterrupt:
-            pass
+            interrupted = True
+        else:
+            interrupted = False
     print("server closed")
-    return 0
+    return 130 if interrupted else 0  # Ctrl-C exits 130 here as everywhere
 
 
 def _footsteps(args, robot):

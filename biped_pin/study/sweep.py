@@ -248,16 +248,11 @@ def _worker_start(parent: int) -> None:
     end this worker as soon as the parent is gone, whatever killed it (kill -9 included).
     """
     import signal
-    import threading
+
+    from biped_pin.lifetime import exit_with_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-    def watch() -> None:
-        while os.getppid() == parent:
-            time.sleep(0.2)
-        os._exit(0)
-
-    threading.Thread(target=watch, daemon=True, name="parent-watch").start()
+    exit_with_parent(parent)
 
 
 def default_executor(workers: int | None = None) -> cf.Executor:

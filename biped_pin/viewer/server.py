@@ -1,4 +1,4 @@
-"""meshcat's server, bound to one address (127.0.0.1 unless told).
+"""meshcat's server, bound to one address (127.0.0.1 unless told), that dies with its parent.
 
 meshcat-python's own ``meshcat-server`` serves its web page on every interface
 (tornado's ``listen`` without an address): anyone on the network could open a
@@ -13,8 +13,11 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import signal
 import sys
+
+from biped_pin.lifetime import exit_with_parent
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -22,6 +25,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m biped_pin.viewer.server")
     parser.add_argument("--host", default="127.0.0.1", help="address the web page is served on (default 127.0.0.1)")
     args = parser.parse_args(argv)
+    exit_with_parent(os.getppid())  # the server dies with the process that started it (kill -9 included)
     import tornado.web
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
