@@ -384,3 +384,59 @@ def test_view_killed_leaves_no_server_behind(tmp_path, sig):
                    for pid in children)
 
     eventually(gone, "the orphaned server ended", timeout=30)
+
+
+def _dead_pid() -> int:
+    p = subprocess.Popen(["true"])
+    p.wait()
+    return p.pid
+
+
+def test_a_signal_inside_the_commit_leaves_every_file_or_none(tmp_path, monkeypatch):
+    """A Ctrl-C delivered while the outputs move into place (injected at the first move) is
+    held until the commit is whole: every file is there, then the interrupt arrives."""
+    from pathlib import Path
+
+    from biped_pin.cli.common import Staging
+
+    stage = Staging(tmp_path / "out", "walk")
+    for name in ("a.npz", "b.csv", "c.png"):
+        (stage.dir / name).write_text(name)
+    real = Path.replace
+    sent = []
+
+    def replace(self, target):
+        if not sent:
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(self, target)
+
+    monkeypatch.setattr(Path, "replace", replace)
+    with pytest.raises(KeyboardInterrupt):
+        with stage:
+            pass
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".biped-pin-walk-outputs", "a.npz", "b.csv", "c.png"]
+
+
+def test_a_killed_runs_leftovers_are_cleared_and_a_second_run_at_once_is_refused(tmp_path):
+    """A staging folder and a lock left by a run killed with kill -9 (a pid that no longer
+    exists) are removed by the next run; a run that finds a live run writing into the same
+    folder is refused in one line before any work (exit 1), and the first run's files stand."""
+    out = tmp_path / "o"
+    out.mkdir()
+    dead = _dead_pid()
+    (out / f".staging-{dead}-x1").mkdir()
+    (out / f".staging-{dead}-x1" / "walk.csv").write_text("partial")
+    (out / ".biped-pin.lock").write_text(f"{dead}\n")
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert not [n for n in names if n.startswith((".staging", ".biped-pin.lock"))], names
+    first = subprocess.Popen([*CLI, "walk", "--steps", "2", "--judge", "sagittal", "--out", str(out)],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    eventually(lambda: (out / ".biped-pin.lock").exists(), "the first run holds the folder")
+    second = run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out))
+    assert second.returncode == 1 and "another biped-pin run" in second.stderr, second.stderr
+    assert len(second.stderr.strip().splitlines()) == 1
+    _, err = first.communicate(timeout=300)
+    assert first.returncode == 0, err
+    assert not (out / ".biped-pin.lock").exists()

@@ -7,6 +7,7 @@ import contextlib
 import math
 import os
 import shutil
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -90,14 +91,58 @@ def output_file(path: str, flag: str) -> Path:
     return p
 
 
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+"""The signals held while a run's outputs move into place (delivered right after)."""
+
+LOCK = ".biped-pin.lock"
+"""The file a run holds in its output folder while it writes there (its pid inside)."""
+
+
+@contextlib.contextmanager
+def signals_held():
+    """Hold :data:`SIGNALS` for the block (a commit or an abort is all or nothing): one
+    that comes meanwhile is recorded and delivered, to the handler it would have met,
+    when the block ends. Python runs signal handlers in the main thread whatever thread
+    the signal reaches, so the handlers are swapped (a no-op off the main thread).
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in SIGNALS}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        if pending:
+            signal.raise_signal(pending[0])
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
 class Staging:
     """Write a run's outputs into a hidden folder, then move them into place.
 
     An interrupted or failed run removes the folder (and the output folder, if
     the run made it and it is empty): the output folder gets all of a run's files
-    or none. A run's files replace the previous run's of the same ``verb``; files
-    that run wrote (its manifest, :data:`MANIFEST`) that this one does not are
-    removed. Another verb's files, and files no verb wrote, are never touched.
+    or none, signals being held while the files move (or are removed). A run's
+    files replace the previous run's of the same ``verb``; files that run wrote (its
+    manifest, :data:`MANIFEST`) that this one does not are removed. Another verb's
+    files, and files no verb wrote, are never touched. A run holds :data:`LOCK` in
+    the folder while it writes: a second run into the same folder at once is refused
+    (one line, before any work); staging folders left by a run that was killed
+    (kill -9) are removed by the next.
     """
 
     def __init__(self, out: Path, verb: str):
@@ -105,30 +150,66 @@ class Staging:
         self.written: list[Path] = []
         self.made = not out.exists()
         out.mkdir(parents=True, exist_ok=True)
-        self.dir = Path(tempfile.mkdtemp(dir=out, prefix=".staging-"))
+        self.lock = out / LOCK
+        self._take_lock()
+        for stale in out.glob(".staging-*-*"):  # .staging-<pid>-<random> of runs that no longer exist
+            pid = stale.name.split("-")[1]
+            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+                shutil.rmtree(stale, ignore_errors=True)
+        self.dir = Path(tempfile.mkdtemp(dir=out, prefix=f".staging-{os.getpid()}-"))
+
+    def _take_lock(self) -> None:
+        from biped_pin.errors import InvalidInput
+
+        for _ in range(2):
+            try:
+                fd = os.open(self.lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                try:
+                    holder = int(self.lock.read_text(encoding="utf-8").strip() or "0")
+                except (OSError, ValueError):
+                    holder = 0
+                if holder and _alive(holder):
+                    raise InvalidInput(f"{self.out}: another biped-pin run (pid {holder}) is writing there; wait "
+                                       "for it or choose another --out") from None
+                self.lock.unlink(missing_ok=True)  # left by a run that was killed
+                continue
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(f"{os.getpid()}\n")
+            return
+        raise InvalidInput(f"{self.out}: could not take {LOCK} there")
+
+    def _release(self) -> None:
+        with contextlib.suppress(OSError):
+            if self.lock.read_text(encoding="utf-8").strip() == str(os.getpid()):
+                self.lock.unlink()
 
     def commit(self) -> list[Path]:
-        manifest = self.out / self.manifest
-        before = set(manifest.read_text(encoding="utf-8").split()) if manifest.is_file() else set()
-        names = sorted(p.name for p in self.dir.iterdir())
-        (self.dir / self.manifest).write_text("\n".join(names) + "\n", encoding="utf-8")
-        moved = []
-        for name in names + [self.manifest]:
-            target = self.out / name
-            (self.dir / name).replace(target)
-            if name != self.manifest:
-                moved.append(target)
-        self.dir.rmdir()
-        for stale in sorted(before - set(names) - {self.manifest}):
-            if "/" not in stale:
-                (self.out / stale).unlink(missing_ok=True)
+        with signals_held():
+            manifest = self.out / self.manifest
+            before = set(manifest.read_text(encoding="utf-8").split()) if manifest.is_file() else set()
+            names = sorted(p.name for p in self.dir.iterdir())
+            (self.dir / self.manifest).write_text("\n".join(names) + "\n", encoding="utf-8")
+            moved = []
+            for name in names + [self.manifest]:
+                target = self.out / name
+                (self.dir / name).replace(target)
+                if name != self.manifest:
+                    moved.append(target)
+            self.dir.rmdir()
+            for stale in sorted(before - set(names) - {self.manifest}):
+                if "/" not in stale:
+                    (self.out / stale).unlink(missing_ok=True)
+            self._release()
         return moved
 
     def abort(self) -> None:
-        shutil.rmtree(self.dir, ignore_errors=True)
-        if self.made:
-            with contextlib.suppress(OSError):
-                self.out.rmdir()  # only if empty
+        with signals_held():
+            shutil.rmtree(self.dir, ignore_errors=True)
+            self._release()
+            if self.made:
+                with contextlib.suppress(OSError):
+                    self.out.rmdir()  # only if empty
 
     def __enter__(self) -> Path:
         return self.dir
@@ -161,6 +242,5 @@ def report(written: list[Path], replay: Path | None = None) -> None:
         print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
-
-__all__ = ["MANIFEST", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file", "output_folder",
-           "positive_float", "positive_int", "progress_bar", "report", "usage"]
+__all__ = ["LOCK", "MANIFEST", "SIGNALS", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file",
+           "output_folder", "positive_float", "positive_int", "progress_bar", "report", "signals_held", "usage"]
