@@ -200,9 +200,11 @@ def _processes_with(text: str) -> list[str]:
     return [line for line in out.splitlines() if text in line and "ps -ewwo" not in line]
 
 
-# 16 two-step walks: far longer (tens of seconds on two workers) than the tests wait before stopping them.
-SIXTEEN = ('[grid]\nstride = [0.2, 0.22, 0.24, 0.26, 0.28, 0.3, 0.32, 0.34]\ncontroller = ["ct", "pd"]\n'
-           '[fixed]\nn_steps = 2\n')
+# 16 two-step walks on MuJoCo's floor (each about 2 s of one core, judged sagittally so that
+# they run to their end): far longer (about 15 s on two workers) than the tests wait before
+# stopping them. (The welded plant's compiled walks would all be over in 2 s.)
+SIXTEEN = ('[grid]\nstride = [0.2, 0.22, 0.24, 0.26, 0.28, 0.3, 0.32, 0.34]\ncontroller = ["ct", "pdg"]\n'
+           '[fixed]\nn_steps = 2\nplant = "contact-planar"\njudge = "sagittal"\n')
 
 
 def _wait_for_workers(name: str, timeout: float = 30.0) -> None:
@@ -349,3 +351,53 @@ def test_more_workers_than_walks_or_cores_are_not_started(tmp_path):
     assert run.returncode == 0, run.stderr
     assert "--workers 64: 3 local worker(s)" in run.stderr or "--workers 64: 2 local worker(s)" in run.stderr \
         or "local worker(s), at most 2 per core (1)" in run.stderr, run.stderr
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.05, 0.3])
+def test_a_repeated_ctrl_c_ends_the_sweep_at_once_with_one_line(tmp_path, delay):
+    """Two SIGINTs, the second `delay` seconds after the first (while the first is being
+    handled): the sweep ends within seconds with exit 130 and one line, no traceback, and
+    its workers are gone (they are terminated, not waited for)."""
+    import signal
+    import time
+
+    space = tmp_path / f"sixteen-twice-{delay}.toml"
+    space.write_text(SIXTEEN)
+    proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
+                             str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for_workers(space.name)
+    proc.send_signal(signal.SIGINT)
+    if delay:
+        time.sleep(delay)
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and "Exception ignored" not in err, err
+    from tests.helpers import eventually
+
+    eventually(lambda: _processes_with(space.name) == [], "no worker left", timeout=10)
+
+
+def test_an_interrupted_sweep_keeps_what_finished_and_says_how_many(tmp_path):
+    """Ctrl-C once some walks have finished: the line says how many the resume file keeps,
+    and it keeps exactly those (the walks in flight are dropped, not claimed)."""
+    import json as _json
+    import re
+    import signal
+
+    from tests.helpers import eventually
+
+    space = tmp_path / "sixteen-kept.toml"
+    space.write_text(SIXTEEN)
+    store = tmp_path / "x.parquet.partial.jsonl"
+    proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
+                             str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    eventually(lambda: store.exists() and store.read_text().count("\n") >= 1, "a walk finished", timeout=120)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    said = re.search(r"the (\d+) walks finished so far are kept", err)
+    assert said, err
+    rows = [_json.loads(line) for line in store.read_text().splitlines() if line.strip()]
+    assert int(said.group(1)) == len(rows) >= 1

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
 from concurrent.futures import BrokenExecutor
 from pathlib import Path
+from typing import NoReturn
 
 from biped_pin.cli.common import Terminated, output_file, usage
 
@@ -67,17 +70,17 @@ def sweep_verb(args: argparse.Namespace) -> int:
     store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
     finished = False
     try:
-        table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
+        with first_signal_only():
+            table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
         finished = True
     except BrokenExecutor as exc:
         print(f"biped-pin: error: a worker process died ({type(exc).__name__}); the walks finished so far are kept "
               f"in {store}; run the same command again to resume", file=sys.stderr)
         return 1
     except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM (Terminated): no table, the resume file stays
-        kept = f"the walks finished so far are kept in {store}" if store.exists() else "no walk had finished"
-        print(f"biped-pin: {'terminated' if isinstance(exc, Terminated) else 'interrupted'}; no table was "
-              f"written; {kept}; run the same command again to resume", file=sys.stderr)
-        return 143 if isinstance(exc, Terminated) else 130
+        if client is not None:
+            client.close()
+        stop_now(store, isinstance(exc, Terminated))
     finally:
         if client is not None:
             client.close()
@@ -96,5 +99,49 @@ def sweep_verb(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def first_signal_only():
+    """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
+    Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
+    the shutdown that the first one started. The previous handlers come back after.
+    """
+    def once(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
-__all__ = ["sweep_verb"]
+    previous = {s: signal.signal(s, once) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
+def stop_now(store: Path, terminated: bool) -> NoReturn:
+    """End an interrupted sweep at once: its local workers terminated (their walks in
+    flight are not waited for: those rows are not kept), one line saying how many
+    finished walks the resume file really keeps, and the exit (130, or 143 for SIGTERM)
+    without waiting for the pool's threads.
+    """
+    import multiprocessing
+
+    from biped_pin.study.store import read_store
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_IGN)
+    children = multiprocessing.active_children()
+    for child in children:
+        child.kill()  # a walk in flight has nothing to save: its row is written only when it ends
+    for child in children:
+        child.join(timeout=5)
+    n = len(read_store(store))
+    kept = f"the {n} walks finished so far are kept in {store}" if n else "no walk had finished"
+    sys.stderr.write(f"biped-pin: {'terminated' if terminated else 'interrupted'}; no table was written; {kept}; "
+                     "run the same command again to resume\n")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(143 if terminated else 130)
+
+
+__all__ = ["first_signal_only", "stop_now", "sweep_verb"]

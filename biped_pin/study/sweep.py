@@ -252,6 +252,7 @@ def _worker_start(parent: int) -> None:
     from biped_pin.lifetime import exit_with_parent
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, which a fork copies
     exit_with_parent(parent)
 
 
