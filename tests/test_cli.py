@@ -60,16 +60,21 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
     assert not (tmp_path / "o").exists()  # the folder the failed run made is gone
 
 
-@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_interrupted_walk_leaves_no_partial_output(tmp_path, sig, code):
-    proc = subprocess.Popen([*CLI, "walk", "--steps", "20", "--out", str(tmp_path)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+@pytest.mark.parametrize("sig, code, twice", [(signal.SIGINT, 130, False), (signal.SIGTERM, 143, False),
+                                             (signal.SIGINT, 130, True), (signal.SIGTERM, 143, True)])
+def test_interrupted_walk_leaves_no_partial_output(tmp_path, sig, code, twice):
+    """One signal, or two at once: exit 130 or 143, one line, and nothing left in the folder
+    (a 4-step walk on MuJoCo's floor: seconds, far longer than the signal takes to come)."""
+    proc = subprocess.Popen([*CLI, "walk", "--steps", "4", "--plant", "contact-planar", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     for _ in range(60000):  # the signal comes once the walk has begun (its staging folder exists)
         if any(p.name.startswith(".staging-") for p in tmp_path.iterdir()) or proc.poll() is not None:
             break
         time.sleep(0.001)
     assert proc.poll() is None, "the walk ended before it could be interrupted"
     proc.send_signal(sig)
+    if twice:
+        proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == code, err
     assert len(err.strip().splitlines()) == 1 and "no partial output" in err
@@ -440,3 +445,24 @@ def test_a_killed_runs_leftovers_are_cleared_and_a_second_run_at_once_is_refused
     _, err = first.communicate(timeout=300)
     assert first.returncode == 0, err
     assert not (out / ".biped-pin.lock").exists()
+
+
+@pytest.mark.parametrize("field, value", [
+    ("q", "1-D"), ("q", "strings"), ("robot", "g1"), ("time", "reversed"), ("time", "nan"),
+    ("verdict_time", "a string"), ("verdict_time", "an array"),
+])
+def test_view_of_a_malformed_log_is_one_line(tmp_path, field, value):
+    """A log changed by hand (or by another program) is refused in one line naming what is
+    wrong, exit 1, never a traceback from inside numpy or meshcat."""
+    import numpy as np
+
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
+    with np.load(tmp_path / "walk.npz") as z:
+        f = dict(z)
+    f[field] = {"1-D": f["q"][:, 0], "strings": f["q"].astype(str), "g1": np.array("g1"),
+                "reversed": f["time"][::-1].copy(), "nan": np.where(np.arange(f["time"].size) == 5, np.nan, f["time"]),
+                "a string": np.array("soon"), "an array": np.arange(3.0)}[value]
+    np.savez(tmp_path / "bad.npz", **f)
+    out = run("view", str(tmp_path / "bad.npz"), "--seconds", "0.5")
+    assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "Traceback" not in out.stderr and "bad.npz" in out.stderr

@@ -121,6 +121,25 @@ def signals_held():
             signal.raise_signal(pending[0])
 
 
+@contextlib.contextmanager
+def first_signal_only():
+    """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
+    Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
+    the shutdown that the first one started. The previous handlers come back after.
+    """
+    def once(signum: int, frame: object) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+
+    previous = {s: signal.signal(s, once) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -243,4 +262,5 @@ def report(written: list[Path], replay: Path | None = None) -> None:
 
 
 __all__ = ["LOCK", "MANIFEST", "SIGNALS", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file",
-           "output_folder", "positive_float", "positive_int", "progress_bar", "report", "signals_held", "usage"]
+           "output_folder", "positive_float", "positive_int", "progress_bar", "report", "signals_held", "usage",
+           "first_signal_only"]

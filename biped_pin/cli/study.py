@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import signal
 import sys
@@ -11,7 +10,7 @@ from concurrent.futures import BrokenExecutor
 from pathlib import Path
 from typing import NoReturn
 
-from biped_pin.cli.common import Terminated, output_file, usage
+from biped_pin.cli.common import Terminated, first_signal_only, output_file, usage
 
 WORKERS_PER_CORE = 2  # a sweep's local workers at most: more only share the cores and the memory
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
@@ -99,25 +98,6 @@ def sweep_verb(args: argparse.Namespace) -> int:
     return 0
 
 
-@contextlib.contextmanager
-def first_signal_only():
-    """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
-    Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
-    the shutdown that the first one started. The previous handlers come back after.
-    """
-    def once(signum: int, frame: object) -> None:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
-
-    previous = {s: signal.signal(s, once) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
-
-
 def stop_now(store: Path, terminated: bool) -> NoReturn:
     """End an interrupted sweep at once: its local workers terminated (their walks in
     flight are not waited for: those rows are not kept), one line saying how many
@@ -144,4 +124,4 @@ def stop_now(store: Path, terminated: bool) -> NoReturn:
     os._exit(143 if terminated else 130)
 
 
-__all__ = ["first_signal_only", "stop_now", "sweep_verb"]
+__all__ = ["stop_now", "sweep_verb"]

@@ -6,7 +6,7 @@ import argparse
 import sys
 import time
 
-from biped_pin.cli.common import Staging, Terminated, output_folder, progress_bar, report, usage
+from biped_pin.cli.common import Staging, Terminated, first_signal_only, output_folder, progress_bar, report, usage
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 """Addresses that serve this machine only."""
@@ -74,7 +74,7 @@ def walk_verb(args: argparse.Namespace) -> int:
         usage(f"argument --duration: {n + 1} phases of {gait.duration} s at --dt {args.dt} s make {samples:.3g} samples, "
               f"more than {MAX_WALK_SAMPLES:.0e}")
     stage = Staging(out, "walk")
-    with stage as folder:
+    with first_signal_only(), stage as folder:  # a second Ctrl-C cannot cut the clean-up the first started
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
                    planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps)
@@ -116,6 +116,9 @@ def view_verb(args: argparse.Namespace) -> int:
         raise InvalidInput(f"{args.log}: the log's robot {log.robot!r} is not a registry robot; expected one of "
                            f"{sorted(REGISTRY)}")
     robot = load_robot(log.robot)
+    if log.q.shape[1] != robot.robot.model.nq:
+        raise InvalidInput(f"{args.log}: its q has {log.q.shape[1]} columns, but {log.robot}'s configuration has "
+                           f"{robot.robot.model.nq}: not a log of that robot")
     if host not in LOOPBACK:
         print(f"biped-pin: warning: serving on {host}, not on this machine's loopback: anyone who can reach "
               f"{host} sees this playback", file=sys.stderr)

@@ -116,6 +116,18 @@ class WalkLog:
         n = np.shape(self.time)[0] if np.ndim(self.time) == 1 else -1
         if n < 1:
             raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 1")
+        for name in ("time", "q", "qd", "qdd", "q_ref", "tau", "voltage", "current", "zmp", "com", "landmarks",
+                     "sole_placement", "base_placement", "ground_force", "sole_force"):
+            v = getattr(self, name)
+            if not (isinstance(v, np.ndarray) and np.issubdtype(v.dtype, np.number)):
+                raise InvalidInput(f"{name} is {type(v).__name__} of {getattr(v, 'dtype', '?')}, expected numbers")
+        if not (np.isfinite(self.time).all() and (np.diff(self.time) > 0).all()):
+            raise InvalidInput("time is not finite and strictly increasing")
+        if self.q.ndim != 2 or self.q_ref.shape != self.q.shape or self.tau.ndim != 2:
+            raise InvalidInput(f"q has shape {self.q.shape} (q_ref {self.q_ref.shape}, tau {self.tau.shape}), "
+                               "expected (N, nq) and (N, nu) arrays")
+        if not isinstance(self.verdict_time, float):
+            raise InvalidInput(f"verdict_time is {self.verdict_time!r}, expected a number [s]")
         for f in fields(self):
             if f.name in PER_WALK or f.name == "time":
                 continue
@@ -234,7 +246,10 @@ class WalkLog:
             raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
         for k in _TEXT:
             kw[k] = str(kw[k])
-        kw["verdict_time"] = float(kw["verdict_time"])
+        try:
+            kw["verdict_time"] = float(kw["verdict_time"])
+        except (TypeError, ValueError) as exc:
+            raise InvalidInput(f"{path}: not a walk log (verdict_time: {exc})") from exc
         try:
             return cls(**kw)
         except InvalidInput as exc:
