@@ -466,3 +466,10 @@ def test_view_of_a_malformed_log_is_one_line(tmp_path, field, value):
     out = run("view", str(tmp_path / "bad.npz"), "--seconds", "0.5")
     assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert "Traceback" not in out.stderr and "bad.npz" in out.stderr
+
+
+@pytest.mark.parametrize("dt", ["2", "1e-9"])
+def test_a_control_period_out_of_range_names_dt(tmp_path, dt):
+    out = run("walk", "--dt", dt, "--out", str(tmp_path / "o"))
+    assert out.returncode == 2 and "argument --dt" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

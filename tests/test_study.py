@@ -401,3 +401,17 @@ def test_an_interrupted_sweep_keeps_what_finished_and_says_how_many(tmp_path):
     assert said, err
     rows = [_json.loads(line) for line in store.read_text().splitlines() if line.strip()]
     assert int(said.group(1)) == len(rows) >= 1
+
+
+def test_a_store_that_is_the_table_or_not_a_resume_file_is_refused(tmp_path):
+    """--store equal to --out would lose the resume file to the table; a --store holding
+    anything but a sweep's rows is not appended to: both exit 2 before any walk."""
+    space = tmp_path / "s.toml"
+    space.write_text('[grid]\nstride = [0.2]\n[fixed]\nn_steps = 1\n')
+    mine = tmp_path / "notes.txt"
+    mine.write_text("my notes\n")
+    for store, out in ((tmp_path / "r.csv", tmp_path / "r.csv"), (mine, tmp_path / "r.csv")):
+        run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--store", str(store), "--out",
+                              str(out)], capture_output=True, text=True, timeout=60)
+        assert run.returncode == 2 and "--store" in run.stderr and len(run.stderr.strip().splitlines()) == 1
+    assert mine.read_text() == "my notes\n" and not (tmp_path / "r.csv").exists()

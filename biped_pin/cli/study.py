@@ -67,6 +67,10 @@ def sweep_verb(args: argparse.Namespace) -> int:
 
         executor = default_executor(workers) if workers != 1 else "serial"
     store = Path(args.store) if args.store else out.with_suffix(out.suffix + ".partial.jsonl")
+    if store.resolve() == out.resolve():
+        usage(f"argument --store: {args.store!r} is --out itself; the resume file and the table must differ")
+    if store.exists() and store.stat().st_size and not _is_store(store):
+        usage(f"argument --store: {str(store)!r} exists and is not a sweep's resume file (JSON lines); not appended to")
     finished = False
     try:
         with first_signal_only():
@@ -96,6 +100,18 @@ def sweep_verb(args: argparse.Namespace) -> int:
         png = plot_metric(table, args.plot, args.x, args.y, out.with_suffix(".png"))
         print(f"wrote {png}")
     return 0
+
+
+def _is_store(path: Path) -> bool:
+    """Whether ``path`` reads as a resume file: its first line a JSON object with a sample id."""
+    import json
+
+    try:
+        with open(path, encoding="utf-8") as fh:
+            first = json.loads(fh.readline())
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(first, dict) and "sample_id" in first
 
 
 def stop_now(store: Path, terminated: bool) -> NoReturn:

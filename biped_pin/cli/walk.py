@@ -31,6 +31,8 @@ def walk_verb(args: argparse.Namespace) -> int:
     if not spec.walkable:
         usage(f"argument --robot: {args.robot} cannot walk here: {spec.why}")
     out = output_folder(args.out, "--out")
+    if not 1e-5 <= args.dt <= 0.1:  # walk()'s bound above; below 10 us no plant is meant to run
+        usage(f"argument --dt: {args.dt} s, expected a control period from 1e-05 to 0.1 s")
     if args.steps > args.max_steps:
         usage(f"argument --steps: {args.steps} steps is more than {args.max_steps} (--max-steps raises the limit; "
               "a thesis step logs about 2.4 MB)")
