@@ -473,3 +473,22 @@ def test_a_control_period_out_of_range_names_dt(tmp_path, dt):
     out = run("walk", "--dt", dt, "--out", str(tmp_path / "o"))
     assert out.returncode == 2 and "argument --dt" in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("change", ["nan mass", "negative mass", "not UTF-8", "not XML"])
+def test_a_broken_urdf_is_one_line_before_pinocchio_reads_it(tmp_path, change):
+    """A mass of NaN or -5 kg, bytes that are not UTF-8, text that is not XML: refused in
+    one line naming the file (and the link), exit 1; urdfdom prints nothing."""
+    import re
+
+    text = urdf_string()
+    first_mass = re.search(r'<mass value="([^"]+)"', text).group(1)
+    broken = {"nan mass": text.replace(f'<mass value="{first_mass}"', '<mass value="nan"', 1).encode(),
+              "negative mass": text.replace(f'<mass value="{first_mass}"', '<mass value="-5"', 1).encode(),
+              "not UTF-8": text.encode("utf-8").replace(b"<robot", b"<robot \xff\xfe", 1),
+              "not XML": b"<robot><link"}[change]
+    path = tmp_path / "bad.urdf"
+    path.write_bytes(broken)
+    out = run("summary", "--urdf", str(path))
+    assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert "bad.urdf" in out.stderr

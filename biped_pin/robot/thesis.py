@@ -104,6 +104,48 @@ def _check_structure(model: pin.Model, source: str) -> None:
             raise ModelLoadError(f"{source}: has no frame {frame!r}")
 
 
+MAX_URDF_BYTES = 10_000_000
+"""The largest URDF file read [bytes] (the thesis robot's is 6 kB)."""
+
+
+def check_urdf_numbers(text: str, source: str) -> None:
+    """Every link's mass a finite number > 0 [kg] and every inertia and origin entry a finite
+    number, before Pinocchio reads the file (urdfdom would print its own errors and take a
+    NaN or a negative mass as it is).
+
+    Raises:
+        ModelLoadError: Not XML, or a value as above, named with its link.
+    """
+    import math
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ModelLoadError(f"{source}: not a valid URDF (not XML: {exc})") from None
+    for link in root.iter("link"):
+        name = link.get("name", "?")
+        for inertial in link.iter("inertial"):
+            for tag, keys in (("mass", ("value",)), ("inertia", ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"))):
+                for el in inertial.iter(tag):
+                    for key in keys:
+                        try:
+                            v = float(el.get(key, "0"))
+                        except ValueError:
+                            v = math.nan
+                        if not math.isfinite(v) or (tag == "mass" and v <= 0):
+                            raise ModelLoadError(f"{source}: link {name!r} has {tag} {key} = {el.get(key)!r}, "
+                                                 f"expected a finite number{' > 0 [kg]' if tag == 'mass' else ''}")
+    for el in root.iter("origin"):
+        for key in ("xyz", "rpy"):
+            try:
+                ok = all(math.isfinite(float(x)) for x in el.get(key, "0 0 0").split())
+            except ValueError:
+                ok = False
+            if not ok:
+                raise ModelLoadError(f"{source}: an origin's {key} = {el.get(key)!r}, expected three finite numbers")
+
+
 def load_thesis_robot(
     urdf: str | os.PathLike[str] | None = None,
     params: BipedParams | None = None,
@@ -142,12 +184,20 @@ def load_thesis_robot(
     if urdf is not None:
         path = Path(urdf)
         source = str(path)
-        if not path.is_file():
+        if not path.exists():
             raise ModelLoadError(f"URDF file {source!r} does not exist")
-        text = path.read_text(encoding="utf-8")
+        if not path.is_file():
+            raise ModelLoadError(f"URDF file {source!r} is not a regular file")
+        if path.stat().st_size > MAX_URDF_BYTES:
+            raise ModelLoadError(f"URDF file {source!r} has {path.stat().st_size} bytes, more than {MAX_URDF_BYTES}")
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (UnicodeDecodeError, OSError) as exc:
+            raise ModelLoadError(f"URDF file {source!r} is not UTF-8 text ({exc})") from None
     else:
         source = "generated URDF"
         text = urdf_string(params)
+    check_urdf_numbers(text, source)
     try:
         model = pin.buildModelFromXML(text)
         visual = pin.buildGeomFromUrdfString(model, text, pin.GeometryType.VISUAL)
@@ -156,6 +206,10 @@ def load_thesis_robot(
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ModelLoadError(f"{source}: not a valid URDF ({first})") from exc
     _check_structure(model, source)
+    for j in range(1, model.njoints):
+        if np.linalg.eigvalsh(model.inertias[j].inertia).min() < -1e-12:
+            raise ModelLoadError(f"{source}: link {model.names[j]!r} has an inertia tensor that is not positive "
+                                 "semi-definite")
     g0 = known.gravity if known is not None else THESIS_PARAMS.gravity
     model.gravity.linear = np.array([0.0, 0.0, -g0])
     robot = BipedRobot(model, collision, visual)
