@@ -230,3 +230,36 @@ def test_the_cli_identifies_from_a_log_and_writes_the_table_and_figure(robot, ct
     assert (tmp_path / "idn" / "identification_torques.png").stat().st_size > 10_000
     bad = run_cli("identify", str(path), "--noise", "1e-4", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and "--noise" in bad.stderr and not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("change, code, words", [
+    ("a NaN voltage", 1, "no finite currents, voltages"),
+    ("q x 1e300", 1, "not a motion of the robot"),
+    ("--seed -1", 2, "argument --seed"),
+    ("--noise 1e308,1e308", 2, "argument --noise"),
+    ("reversed time", 1, "strictly increasing"),
+])
+def test_identify_refuses_bad_input_in_one_line(ct_walk, tmp_path, change, code, words):
+    """Hostile or broken inputs to `identify` end in one line naming the input (exit 1 for
+    a bad log, 2 for a bad flag), never a traceback from inside numpy or scipy."""
+    from tests.helpers import run_cli
+
+    path = ct_walk.save(tmp_path / "walk.npz")
+    args = []
+    if change.startswith("--"):
+        args = change.split()
+    else:
+        with np.load(path) as z:
+            f = dict(z)
+        if change == "a NaN voltage":
+            f["voltage"] = f["voltage"].copy()
+            f["voltage"][10, 2] = np.nan
+        elif change == "q x 1e300":
+            f["q"] = f["q"] * 1e300
+        else:
+            f["time"] = f["time"][::-1].copy()
+        path = tmp_path / "bad.npz"
+        np.savez(path, **f)
+    r = run_cli("identify", str(path), *args, "--out", str(tmp_path / "o"))
+    assert r.returncode == code and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "o").exists()

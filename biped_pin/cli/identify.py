@@ -20,8 +20,9 @@ def _noise(text: str | None) -> tuple[float, float] | None:
         parts = tuple(float(x) for x in text.split(","))
     except ValueError:
         parts = ()
-    if len(parts) != 2 or not all(np.isfinite(parts)) or min(parts) < 0:
-        usage(f"argument --noise: {text!r}, expected ANGLE_RAD,VOLTAGE_V, two numbers >= 0 (e.g. 1e-4,0.05)")
+    if len(parts) != 2 or not all(np.isfinite(parts)) or min(parts) < 0 or parts[0] > 1.0 or parts[1] > 100.0:
+        usage(f"argument --noise: {text!r}, expected ANGLE_RAD,VOLTAGE_V, two numbers >= 0, at most 1 rad and 100 V "
+              "(e.g. 1e-4,0.05)")
     return parts  # type: ignore[return-value]
 
 
@@ -31,6 +32,8 @@ def identify_verb(args: argparse.Namespace) -> int:
     from biped_pin.ident.identify import identify
 
     noise = _noise(args.noise)
+    if args.seed < 0:
+        usage(f"argument --seed: {args.seed}, expected a whole number >= 0")
     out = output_folder(args.out, "--out")
     for path in args.logs:
         if not Path(path).is_file():

@@ -121,6 +121,13 @@ def _rates(q: Array, voltage: Array, step: NDArray[np.int64], dt: float) -> tupl
     return tuple(out)
 
 
+MAX_NOISE = (1.0, 100.0)
+"""The largest noise identification takes: 1 rad of joint angle, 100 V of voltage (std)."""
+
+MAX_ANGLE = 100.0
+"""[rad] a log whose joint angles pass this is not a motion of the robot (16 turns)."""
+
+
 def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | None, seed: int,
              stride: int, reference: bool = False) -> dict[str, Array]:
     """The signals of the logs, stacked: q, qd, qdd, current, voltage (``reference``: q is the
@@ -131,9 +138,12 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
     for log in logs:
         if log.robot != "thesis":
             raise InvalidInput(f"a {log.robot!r} walk log: identification is for the thesis robot's logs")
-        if not (np.all(np.isfinite(log.current)) and np.all(np.isfinite(log.q))):
-            raise InvalidInput(f"the {log.plant} log has no finite currents or joint angles (a diverged walk, "
-                               "or a plant without motors) to identify from")
+        if not (np.all(np.isfinite(log.current)) and np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.voltage))):
+            raise InvalidInput(f"the {log.plant} log has no finite currents, voltages or joint angles (a diverged "
+                               "walk, or a plant without motors) to identify from")
+        if np.abs(log.q).max() > MAX_ANGLE:
+            raise InvalidInput(f"the log's joint angles reach {np.abs(log.q).max():.3g} rad, more than {MAX_ANGLE} rad: "
+                               "not a motion of the robot")
         if log.time.size < 2:
             raise InvalidInput(f"the log has {log.time.size} sample (its walk failed at once: {log.verdict_line()}); "
                                "identification needs a motion")
@@ -209,8 +219,12 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
     """
     if acceleration not in ("differentiated", "logged"):
         raise InvalidParameter(f"acceleration = {acceleration!r}, expected 'differentiated' or 'logged'")
-    if noise is not None and (len(noise) != 2 or not all(np.isfinite(noise)) or min(noise) < 0):
-        raise InvalidParameter(f"noise = {noise!r}, expected (angle std [rad], voltage std [V]) >= 0")
+    if noise is not None and (len(noise) != 2 or not all(np.isfinite(noise)) or min(noise) < 0
+                              or noise[0] > MAX_NOISE[0] or noise[1] > MAX_NOISE[1]):
+        raise InvalidParameter(f"noise = {noise!r}, expected (angle std [rad], voltage std [V]) >= 0, at most "
+                               f"{MAX_NOISE[0]} rad and {MAX_NOISE[1]} V")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise InvalidParameter(f"seed = {seed!r}, expected a whole number >= 0")
     if estimator is None:
         estimator = "ls" if acceleration == "logged" else "iv"
     if estimator not in ("iv", "ls"):
