@@ -492,3 +492,9 @@ def test_a_broken_urdf_is_one_line_before_pinocchio_reads_it(tmp_path, change):
     out = run("summary", "--urdf", str(path))
     assert out.returncode == 1 and len(out.stderr.strip().splitlines()) == 1, out.stderr
     assert "bad.urdf" in out.stderr
+
+
+def test_a_dangling_symlink_as_out_is_named(tmp_path):
+    (tmp_path / "link").symlink_to(tmp_path / "nowhere")
+    out = run("walk", "--steps", "1", "--out", str(tmp_path / "link"))
+    assert out.returncode == 2 and "symbolic link to nothing" in out.stderr and len(out.stderr.strip().splitlines()) == 1

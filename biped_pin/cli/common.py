@@ -70,6 +70,8 @@ def output_folder(path: str, flag: str) -> Path:
     it is a file, lies under a file, or cannot be written.
     """
     p = Path(path)
+    if p.is_symlink() and not p.exists():
+        usage(f"argument {flag}: {path!r} is a symbolic link to nothing, expected a folder")
     if p.exists() and not p.is_dir():
         usage(f"argument {flag}: {path!r} is a file, expected a folder")
     probe = p
