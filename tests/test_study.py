@@ -226,16 +226,16 @@ def test_a_stopped_pool_sweep_exits_and_leaves_no_worker(tmp_path, how):
     space.write_text(SIXTEEN)
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
                              str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait_for_workers(space.name)
+    _wait_for_workers(str(space))
     proc.send_signal(getattr(signal, how))
     _, err = proc.communicate(timeout=60)  # no hang
     assert proc.returncode == {"SIGINT": 130, "SIGTERM": 143, "SIGKILL": -9}[how], err
     if how != "SIGKILL":
         assert len(err.strip().splitlines()) == 1 and "no table was written" in err and "resume" in err
     deadline = time.time() + 5
-    while _processes_with(space.name) and time.time() < deadline:
+    while _processes_with(str(space)) and time.time() < deadline:
         time.sleep(0.2)
-    assert _processes_with(space.name) == []  # no orphan worker
+    assert _processes_with(str(space)) == []  # no orphan worker
     assert not (tmp_path / "x.parquet").exists()
 
 
@@ -289,7 +289,7 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
     out = tmp_path / "x.csv"
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait_for_workers(space.name)
+    _wait_for_workers(str(space))
     time.sleep(1.0)  # the workers are busy with their first walks
     children = subprocess.run(["ps", "--ppid", str(proc.pid), "-o", "pid="], capture_output=True, text=True).stdout.split()
     assert children  # the pool's workers
@@ -301,9 +301,9 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
     assert len(err.strip().splitlines()) == 1 and "worker process died" in err and "resume" in err
     assert (tmp_path / "x.csv.partial.jsonl").exists() and not out.exists()
     deadline = time.time() + 5
-    while _processes_with(space.name) and time.time() < deadline:
+    while _processes_with(str(space)) and time.time() < deadline:
         time.sleep(0.2)
-    assert _processes_with(space.name) == []
+    assert _processes_with(str(space)) == []
 
 
 def test_the_engine_parameter_runs_the_python_reference_with_the_same_rows():
@@ -365,7 +365,7 @@ def test_a_repeated_ctrl_c_ends_the_sweep_at_once_with_one_line(tmp_path, delay)
     space.write_text(SIXTEEN)
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out",
                              str(tmp_path / "x.parquet")], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait_for_workers(space.name)
+    _wait_for_workers(str(space))
     proc.send_signal(signal.SIGINT)
     if delay:
         time.sleep(delay)
@@ -376,7 +376,7 @@ def test_a_repeated_ctrl_c_ends_the_sweep_at_once_with_one_line(tmp_path, delay)
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and "Exception ignored" not in err, err
     from tests.helpers import eventually
 
-    eventually(lambda: _processes_with(space.name) == [], "no worker left", timeout=10)
+    eventually(lambda: _processes_with(str(space)) == [], "no worker left", timeout=10)
 
 
 def test_an_interrupted_sweep_keeps_what_finished_and_says_how_many(tmp_path):

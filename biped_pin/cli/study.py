@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
@@ -10,7 +11,7 @@ from concurrent.futures import BrokenExecutor
 from pathlib import Path
 from typing import NoReturn
 
-from biped_pin.cli.common import Terminated, first_signal_only, output_file, usage
+from biped_pin.cli.common import Terminated, output_file, usage
 
 WORKERS_PER_CORE = 2  # a sweep's local workers at most: more only share the cores and the memory
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
@@ -73,7 +74,7 @@ def sweep_verb(args: argparse.Namespace) -> int:
         usage(f"argument --store: {str(store)!r} exists and is not a sweep's resume file (JSON lines); not appended to")
     finished = False
     try:
-        with first_signal_only():
+        with stopped_at_once_by_signals(store):
             table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
         finished = True
     except BrokenExecutor as exc:
@@ -114,6 +115,23 @@ def _is_store(path: Path) -> bool:
     return isinstance(first, dict) and "sample_id" in first
 
 
+@contextlib.contextmanager
+def stopped_at_once_by_signals(store: Path):
+    """For the block: the first SIGINT or SIGTERM ends the sweep right in its handler
+    (:func:`stop_now`), so no exception has to travel up through code that may swallow
+    it (a callback, a finaliser) and no second signal can break the shutdown.
+    """
+    def handler(signum: int, frame: object) -> None:
+        stop_now(store, signum == signal.SIGTERM)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
 def stop_now(store: Path, terminated: bool) -> NoReturn:
     """End an interrupted sweep at once: its local workers terminated (their walks in
     flight are not waited for: those rows are not kept), one line saying how many
@@ -140,4 +158,4 @@ def stop_now(store: Path, terminated: bool) -> NoReturn:
     os._exit(143 if terminated else 130)
 
 
-__all__ = ["stop_now", "sweep_verb"]
+__all__ = ["stop_now", "stopped_at_once_by_signals", "sweep_verb"]

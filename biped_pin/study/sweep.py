@@ -253,6 +253,10 @@ def _worker_start(parent: int) -> None:
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # not the parent's handler, which a fork copies
+    # A worker reports through its futures (a walk's failure is its row, a lost worker the
+    # parent's one line); its own stderr would only add a traceback of the pipe to a parent
+    # that an interruption already ended.
+    os.dup2(os.open(os.devnull, os.O_WRONLY), 2)
     exit_with_parent(parent)
 
 
