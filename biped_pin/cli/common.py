@@ -124,22 +124,27 @@ def signals_held():
 
 
 @contextlib.contextmanager
+def signals_handled(handler, signals: tuple[int, ...] = (signal.SIGINT, signal.SIGTERM)):
+    """For the block, ``handler`` handles ``signals``; the previous handlers come back after."""
+    previous = {s: signal.signal(s, handler) for s in signals}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
 def first_signal_only():
     """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
     Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
-    the shutdown that the first one started. The previous handlers come back after.
+    the shutdown that the first one started.
     """
     def once(signum: int, frame: object) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
-    previous = {s: signal.signal(s, once) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+    return signals_handled(once)
 
 
 def _alive(pid: int) -> bool:
@@ -265,4 +270,4 @@ def report(written: list[Path], replay: Path | None = None) -> None:
 
 __all__ = ["LOCK", "MANIFEST", "SIGNALS", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file",
            "output_folder", "positive_float", "positive_int", "progress_bar", "report", "signals_held", "usage",
-           "first_signal_only"]
+           "first_signal_only", "signals_handled"]

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import os
 import signal
 import sys
@@ -11,7 +10,7 @@ from concurrent.futures import BrokenExecutor
 from pathlib import Path
 from typing import NoReturn
 
-from biped_pin.cli.common import Terminated, output_file, usage
+from biped_pin.cli.common import Terminated, output_file, signals_handled, usage
 
 WORKERS_PER_CORE = 2  # a sweep's local workers at most: more only share the cores and the memory
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
@@ -115,21 +114,12 @@ def _is_store(path: Path) -> bool:
     return isinstance(first, dict) and "sample_id" in first
 
 
-@contextlib.contextmanager
 def stopped_at_once_by_signals(store: Path):
     """For the block: the first SIGINT or SIGTERM ends the sweep right in its handler
     (:func:`stop_now`), so no exception has to travel up through code that may swallow
     it (a callback, a finaliser) and no second signal can break the shutdown.
     """
-    def handler(signum: int, frame: object) -> None:
-        stop_now(store, signum == signal.SIGTERM)
-
-    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for s, h in previous.items():
-            signal.signal(s, h)
+    return signals_handled(lambda signum, frame: stop_now(store, signum == signal.SIGTERM))
 
 
 def stop_now(store: Path, terminated: bool) -> NoReturn:
