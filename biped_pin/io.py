@@ -32,6 +32,10 @@ def atomic_path(path: str | os.PathLike[str], suffix: str | None = None) -> Iter
         yield Path(tmp)
         os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, target)
+    except OSError as exc:  # a full disk while writing names no file: name the one being written
+        if not exc.filename:
+            exc.filename = str(target)
+        raise
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)

@@ -331,6 +331,9 @@ def test_view_refuses_an_empty_host_warns_off_loopback_and_never_reads_a_logs_ro
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path)).returncode == 0
     empty = run("view", str(tmp_path / "walk.npz"), "--host", "")
     assert empty.returncode == 2 and "--host" in empty.stderr and len(empty.stderr.strip().splitlines()) == 1
+    foreign = run("view", str(tmp_path / "walk.npz"), "--host", "8.8.8.8")  # not this machine's: was 'no available port'
+    assert foreign.returncode == 2 and "--host: '8.8.8.8' cannot be listened on here" in foreign.stderr, foreign.stderr
+    assert len(foreign.stderr.strip().splitlines()) == 1
     with np.load(tmp_path / "walk.npz") as z:
         fields = dict(z)
     fields["robot"] = np.array("/etc/passwd")
@@ -421,6 +424,25 @@ def test_a_signal_inside_the_commit_leaves_every_file_or_none(tmp_path, monkeypa
         with stage:
             pass
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".biped-pin-walk-outputs", "a.npz", "b.csv", "c.png"]
+
+
+def test_a_full_disk_names_the_output_it_could_not_write(tmp_path, monkeypatch, capsys):
+    """'No space left on device' raised by a writer names no file: the CLI's one line names
+    the output folder, and the folder is left as it was (the staged files removed)."""
+    import errno
+
+    import biped_pin.viewer
+    from biped_pin.cli import main
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    monkeypatch.setattr(biped_pin.viewer, "export_replay", full)  # the last write inside the staging block
+    out = tmp_path / "o"
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"biped-pin: error: {os.strerror(errno.ENOSPC)}: {out}"], err
+    assert not out.exists()
 
 
 def test_a_killed_runs_leftovers_are_cleared_and_a_second_run_at_once_is_refused(tmp_path):

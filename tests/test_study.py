@@ -167,6 +167,37 @@ def test_toml_space_and_cli(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["results.csv", "results.png", "space.toml"]
 
 
+@pytest.mark.parametrize("kind, words", [
+    ("binary", "is not UTF-8 text"),
+    ("folder", "is not a regular file"),
+    ("huge", "more than a space's 1000000"),
+    ("device", "is not a regular file"),
+])
+def test_a_space_that_is_not_a_toml_text_is_one_line(tmp_path, kind, words):
+    """A binary space file was a UnicodeDecodeError traceback; a folder or /dev/zero would be
+    read (or read for ever): each is one line, exit 2, before any work."""
+    space = {"folder": tmp_path, "device": "/dev/zero"}.get(kind, tmp_path / "s.toml")
+    if kind == "binary":
+        (tmp_path / "s.toml").write_bytes(b"[grid]\nstride = [0.2]\n\xff\xfe\x00")
+    elif kind == "huge":
+        (tmp_path / "s.toml").write_text("#" * 1_000_001)
+    run = subprocess.run([sys.executable, "-m", "biped_pin", "sweep", str(space), "--out", str(tmp_path / "r.csv")],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 2 and words in run.stderr and len(run.stderr.strip().splitlines()) == 1, run.stderr
+    assert not (tmp_path / "r.csv").exists()
+
+
+def test_garbled_resume_lines_run_again(tmp_path):
+    """Lines of a resume file that are not rows of this code ({}, [1, 2], "x", a bare
+    sample id, bytes that are not UTF-8) are not trusted: their samples run again."""
+    from biped_pin.study.store import read_store, stored_line
+
+    good = {m: 1.0 for m in METRICS} | {"sample_id": "a"}
+    store = tmp_path / "r.jsonl"
+    store.write_bytes(b'{}\n[1, 2]\n"x"\n{"sample_id": "b"}\n\xff\xfe\n' + stored_line(good).encode())
+    assert list(read_store(store)) == ["a"]
+
+
 def test_cli_bad_space_exits_with_one_line(tmp_path):
     space = tmp_path / "space.toml"
     space.write_text("[grid]\nwings = [2]\n")
@@ -289,8 +320,7 @@ def test_a_killed_worker_is_one_line_that_says_how_to_resume(tmp_path):
     out = tmp_path / "x.csv"
     proc = subprocess.Popen([sys.executable, "-m", "biped_pin", "sweep", str(space), "--workers", "2", "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    _wait_for_workers(str(space))
-    time.sleep(1.0)  # the workers are busy with their first walks
+    _wait_for_workers(str(space))  # a worker's death breaks the pool whether or not it had begun a walk
     children = subprocess.run(["ps", "--ppid", str(proc.pid), "-o", "pid="], capture_output=True, text=True).stdout.split()
     assert children  # the pool's workers
     import os

@@ -245,6 +245,8 @@ class Staging:
             self.written = self.commit()
         else:
             self.abort()
+            if isinstance(exc, OSError) and not exc.filename:  # a full disk names no file: name the folder
+                exc.filename = str(self.out)
 
 
 def progress_bar(total: int, desc: str):

@@ -103,6 +103,25 @@ def summary_line(name: str, n_steps: int, log) -> str:
             f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
 
 
+def _not_bindable(host: str) -> str:
+    """Why a server cannot listen on ``host`` (an empty string when it can): not a name
+    that resolves, or not an address of this machine.
+    """
+    import socket
+
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    except (socket.gaierror, UnicodeError) as exc:
+        return f"does not resolve to an address ({exc})"
+    family, kind, proto, _, address = infos[0]
+    with socket.socket(family, kind, proto) as s:
+        try:
+            s.bind(address)
+        except OSError as exc:
+            return f"cannot be listened on here ({exc.strerror or exc})"
+    return ""
+
+
 def view_verb(args: argparse.Namespace) -> int:
     """Serve a saved walk log of any robot for live playback."""
     from biped_pin.errors import InvalidInput
@@ -113,6 +132,10 @@ def view_verb(args: argparse.Namespace) -> int:
     host = args.host.strip()
     if not host:
         usage("argument --host: an empty address binds every interface; name one (127.0.0.1: this machine only)")
+    unbindable = _not_bindable(host)
+    if unbindable:
+        usage(f"argument --host: {host!r} {unbindable}; expected an address of this machine (127.0.0.1: this "
+              "machine only)")
     log = WalkLog.load(args.log)
     if log.robot not in REGISTRY:  # a name, never a path: the log is input, not a pointer to files to read
         raise InvalidInput(f"{args.log}: the log's robot {log.robot!r} is not a registry robot; expected one of "

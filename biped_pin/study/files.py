@@ -8,6 +8,8 @@ from typing import Any
 
 from biped_pin.errors import InvalidParameter
 
+MAX_SPACE_BYTES = 1_000_000  # [B] a space file at most: a [grid] of 1000 walks is a few kB
+
 
 def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
     """Read a space from TOML: a ``[grid]`` table (name = [values]) or an array of
@@ -22,10 +24,19 @@ def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
         import tomli as tomllib  # type: ignore[no-redef]
 
     p = Path(path)
+    if p.exists() and not p.is_file():
+        raise InvalidParameter(f"space file {str(p)!r} is not a regular file, expected a TOML file")
+    if p.is_file() and p.stat().st_size > MAX_SPACE_BYTES:
+        raise InvalidParameter(f"space file {str(p)!r} has {p.stat().st_size} bytes, more than a space's "
+                               f"{MAX_SPACE_BYTES}")
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise InvalidParameter(f"space file {str(p)!r} does not exist") from None
+    except UnicodeDecodeError:
+        raise InvalidParameter(f"space file {str(p)!r} is not UTF-8 text, expected a TOML file") from None
+    except OSError as exc:  # a folder, no permission, a device
+        raise InvalidParameter(f"space file {str(p)!r} cannot be read ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"space file {str(p)!r} is not valid TOML ({exc})") from None
     unknown = set(data) - {"grid", "sample", "fixed"}

@@ -18,7 +18,7 @@ def read_store(path: Path) -> dict[str, dict[str, Any]]:
     rows: dict[str, dict[str, Any]] = {}
     if not path.exists():
         return rows
-    with open(path, encoding="utf-8") as fh:
+    with open(path, encoding="utf-8", errors="replace") as fh:  # a garbled line fails to parse: it runs again
         for line in fh:
             line = line.strip()
             if not line:
