@@ -137,7 +137,9 @@ def test_figures_verb(tmp_path):
     out = run("figures", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
     names = {p.name for p in tmp_path.iterdir() if not p.name.startswith(".")}
-    assert {"fig_3_5.png", "fig_3_9.png", "fig_4_4.png", "fig_4_11.png", "tracking.md"} <= names
+    promised = {f"fig_3_{i}.png" for i in (5, 6, 7, 9)} | {f"fig_4_{i}.png" for i in range(4, 12)} | {"tracking.md"}
+    assert promised <= names, promised - names  # what the help and the README list
+    assert "3.5-3.7, 3.9 and 4.4-4.11" in " ".join(run("--help").stdout.split())
     assert np.all([p.stat().st_size > 0 for p in tmp_path.iterdir()])
 
 

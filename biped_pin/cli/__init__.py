@@ -69,7 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="address to serve on (default 127.0.0.1, this machine only; 0.0.0.0 exposes it to the network)")
     p.set_defaults(func=view_verb)
 
-    p = sub.add_parser("figures", help="regenerate the thesis figures of chapters 3 and 4")
+    p = sub.add_parser("figures", help="regenerate the thesis figures 3.5-3.7, 3.9 and 4.4-4.11 (3.8 is a block "
+                       "diagram, not drawn) and the tracking table")
     p.add_argument("--out", default="out/figures", help="folder to write into (default: out/figures)")
     p.set_defaults(func=info.figures)
 
