@@ -20,6 +20,7 @@ from biped_pin.thesis.errata import ERRATA, Erratum, wrong_items
 __all__ = [
     "ERRATA",
     "Erratum",
+    "Terms",
     "corrected_christoffel",
     "corrected_coriolis_matrix",
     "corrected_gravity",
@@ -28,6 +29,10 @@ __all__ = [
     "printed_coriolis_matrix",
     "printed_gravity",
     "printed_mass_matrix",
+    "corrected_gc",
+    "corrected_h",
+    "printed_gc",
+    "printed_h",
     "wrong_items",
 ]
 
