@@ -23,9 +23,14 @@ QD = sp.symbols("qd1:8")
 A = {f"A{i}": sp.Symbol(f"A{i}") for i in (1, 2, 3)}
 L_TYPO = sp.Symbol("l")  # the bare 'l' of the printed c_713 ("l - 2s_{67}")
 SOURCE = Path(__file__).parent / "data" / "thesis_section_2_5.md"
+KINEMATICS = Path(__file__).parent / "data" / "thesis_section_2_5_kinematics.md"
+# Section 2.5: "l1 = l6, l2 = l5, lc1 = lc6, lc2 = lc5 by the robot's symmetry"; l7 is the
+# swing foot's l0 (the frame 0T_P2 is (2.5)'s sole, l0 lower).
+SWING = {"l5": "l2", "l6": "l1", "l7": "l0"}
 
 _TOKEN = re.compile(r"""
     (?P<space>\s+|&|\\quad|\\\\)
+  | (?P<jdot>\\dot\{j\}_\{vc(?P<jdn>\d+)\})
   | (?P<dot>\\dot\{q\}_(?P<dotn>\d))
   | (?P<inertia>I_\{yy(?P<inn>\d)\})
   | (?P<lc>l_\{c(?P<lcn>\d)\})
@@ -60,7 +65,7 @@ def parse(rhs: str, christoffel: bool = False) -> sp.Expr:
             raise ValueError(f"cannot read {rhs[pos:pos + 20]!r} in {rhs!r}")
         pos = m.end()
         kind = None
-        for k in ("space", "dot", "inertia", "lc", "sym", "g0", "gref", "trig", "bare", "num", "pow", "op"):
+        for k in ("space", "jdot", "dot", "inertia", "lc", "sym", "g0", "gref", "trig", "bare", "num", "pow", "op"):
             if m.group(k) is not None:
                 kind = k
                 break
@@ -78,6 +83,9 @@ def parse(rhs: str, christoffel: bool = False) -> sp.Expr:
             continue
         if kind == "num":
             text = m.group("num")
+        elif kind == "jdot":
+            text = f"j_vc{m.group('jdn')}"
+            names[text] = sp.Symbol(text)
         elif kind == "dot":
             text = f"qd{m.group('dotn')}"
             names[text] = QD[int(m.group("dotn")) - 1]
@@ -89,7 +97,7 @@ def parse(rhs: str, christoffel: bool = False) -> sp.Expr:
             names[text] = P[text]
         elif kind == "sym":
             text = m.group("symk") + (m.group("symb") or m.group("syms"))
-            names[text] = A[text] if text.startswith("A") else P[text]
+            names[text] = A[text] if text.startswith("A") else P[SWING.get(text, text)]
         elif kind == "g0":
             text = "g0"
             names[text] = P[text]
@@ -155,3 +163,41 @@ def laurent(expr: sp.Expr) -> sp.Expr:
     expr = sp.sympify(expr).replace(sp.cos, lambda a: (e(a) + 1 / e(a)) / 2)
     expr = expr.replace(sp.sin, lambda a: (e(a) - 1 / e(a)) / (2 * sp.I))
     return sp.expand(expr)
+
+
+_MATRIX = re.compile(r"(\{\}\^0\\mathbf\{[Tr]\}_(?:\{P2\}|\w)|\\mathbf\{J\}_\{(?:vc|\\omega c)\d\})\s*&=\s*"
+                     r"(?:\\left\[)?\\begin\{(bmatrix|array)\}(?:\{[^}]*\})?(.*?)\\end\{\2\}", re.S)
+_POSE = re.compile(r"&= \\left\[\\begin\{array\}\{ccc\|c\}(.*?)\\end\{array\} \\right\] \\quad \((2\.[15])\)", re.S)
+_J_DEF = re.compile(r"^j_\{vc(\d+)\} &= (.*?)(?: \\\\)?$", re.M)
+
+
+def _cells(body: str) -> sp.Matrix:
+    rows = [r.replace("\\hline", "").strip() for r in body.split("\\\\")]
+    return sp.Matrix([[parse(cell) for cell in row.split("&")] for row in rows if row])
+
+
+# The print's one unreadable symbol here, read as docs/errata.md's row on (2.1) says.
+readings = {"2.1": ("l_b s_{12}", "l_2s_{12}")}
+
+
+@functools.cache
+def printed_kinematics() -> dict[str, sp.Matrix]:
+    """The printed matrices of the kinematics file, by label: ``T_1``, ``T_2``, ``T_3``,
+    ``T_m``, ``T_5``, ``T_6``, ``T_P2`` (4 x 4), ``r_1`` .. ``r_P2`` labelled alike (4 x 1), ``J_vc1`` .. ``J_vc7`` and
+    ``J_wc1`` .. ``J_wc7`` (3 x 7; J_vc6 and J_vc7 name the printed j_vc as symbols),
+    ``H_m`` and ``H_P2`` (the poses (2.1), its ``l_b`` read as ``l_2``, and (2.5)), and ``j_vc1`` .. ``j_vc10`` (1 x 1)."""
+    text = KINEMATICS.read_text(encoding="utf-8")
+    out: dict[str, sp.Matrix] = {}
+    for label, _, body in _MATRIX.findall(text):
+        m = re.search(r"\\mathbf\{([Tr])\}_\{?(P2|\w)\}?$", label)
+        if m:
+            name = f"{m.group(1)}_{m.group(2)}"
+        else:
+            m = re.search(r"\{(vc|\\omega c)(\d)\}", label)
+            name = f"J_{'vc' if m.group(1) == 'vc' else 'wc'}{m.group(2)}"
+        out[name] = _cells(body)
+    for body, number in _POSE.findall(text):
+        out[{"2.1": "H_m", "2.5": "H_P2"}[number]] = _cells(body.replace(*readings.get(number, ("", ""))))
+    for n, rhs in _J_DEF.findall(text):
+        out[f"j_vc{n}"] = sp.Matrix([[parse(rhs)]])
+    return out

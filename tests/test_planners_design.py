@@ -33,6 +33,21 @@ def test_observer_gains_reproduce_3_34_to_the_printed_digits(design):
     np.testing.assert_array_equal(np.trunc(ell * 100) / 100, L_PRINTED)
 
 
+def test_the_printed_observer_gains_place_complex_poles(pendulum, design):
+    """(3.34)'s l, to its printed two decimals, does not place (3.34)'s poles
+    {-10, -16, -20, -30}: A - l c^T then has two complex pairs, -26.18 +- 7.26j and
+    -11.32 +- 1.31j (the placement is that sensitive); the designed l places them."""
+    _, ell = design
+    A, _ = pendulum.state_space()
+    c = pendulum.output_matrix()
+    printed = np.sort_complex(np.linalg.eigvals(A - np.outer(L_PRINTED, c)))
+    np.testing.assert_allclose(printed, [-26.1764 - 7.2612j, -26.1764 + 7.2612j, -11.3236 - 1.3109j,
+                                         -11.3236 + 1.3109j], atol=1e-4)
+    designed = np.linalg.eigvals(A - np.outer(ell, c))
+    np.testing.assert_allclose(np.sort(designed.real), [-30, -20, -16, -10], atol=1e-9)
+    assert np.abs(designed.imag).max() < 1e-9
+
+
 def test_feedback_gains_against_3_29(pendulum, design):
     """(3.29) is not reproduced to its printed digits by any g, rounding of M l^2
     or of (a1, a2, b1): the designed k differs by at most 0.054 (2.4e-4 relative).
