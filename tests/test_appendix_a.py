@@ -59,6 +59,12 @@ def bounds(robot):
     return _bounds(tuple(sorted(robot.params.symbols().items())))
 
 
+def test_the_docs_table_holds_these_bounds(bounds):
+    """docs/errata.md's Appendix A table, to its printed digits."""
+    assert round(bounds["lambda_H"], 2) == 34.16 and round(bounds["k_c"], 2) == 12.75
+    assert round(bounds["alpha"], 1) == 164.9
+
+
 def test_a_2_1_to_a_2_3_the_inertia_matrix_is_bounded_and_positive(robot, configs, bounds):
     """(A.12)-(A.13) with lambda_h > 0 and lambda_H < infinity: over 200 configurations
     the product's H is symmetric positive definite and inside the analytic bound."""
