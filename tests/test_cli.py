@@ -428,6 +428,41 @@ def test_a_signal_inside_the_commit_leaves_every_file_or_none(tmp_path, monkeypa
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".biped-pin-walk-outputs", "a.npz", "b.csv", "c.png"]
 
 
+@pytest.mark.parametrize("where", ["after the staging is made", "inside its making"])
+def test_a_signal_before_the_staging_block_leaves_nothing(tmp_path, monkeypatch, capsys, where):
+    """SIGTERM between a verb's Staging and its with block (or while the Staging is being
+    made), twice: exit 143, one line, and neither the staging folder nor the lock is left
+    (CI caught a double SIGTERM leaving both while saying 'no partial output was left')."""
+    import biped_pin.cli.common as common
+    import biped_pin.cli.walk as walk_module
+    from biped_pin.cli import main
+
+    def terminate_twice() -> None:
+        os.kill(os.getpid(), signal.SIGTERM)
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    if where == "after the staging is made":
+        real = walk_module.first_signal_only
+
+        def first_signal_only():
+            terminate_twice()
+            return real()
+
+        monkeypatch.setattr(walk_module, "first_signal_only", first_signal_only)
+    else:
+        real_take = common.Staging._take_lock
+
+        def take_lock(self):
+            real_take(self)
+            terminate_twice()
+
+        monkeypatch.setattr(common.Staging, "_take_lock", take_lock)
+    out = tmp_path / "o"
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)]) == 143
+    assert capsys.readouterr().err.strip().splitlines() == ["biped-pin: terminated; no partial output was left"]
+    assert not out.exists() and common.OPEN_STAGINGS == set()
+
+
 def test_a_full_disk_names_the_output_it_could_not_write(tmp_path, monkeypatch, capsys):
     """'No space left on device' raised by a writer names no file: the CLI's one line names
     the output folder, and the folder is left as it was (the staged files removed)."""

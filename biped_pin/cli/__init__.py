@@ -10,13 +10,20 @@ from __future__ import annotations
 
 import argparse
 import os
-import signal
 import sys
 from collections.abc import Sequence
 
 from biped_pin import __version__
 from biped_pin.cli import info
-from biped_pin.cli.common import Parser, Terminated, nonnegative_float, positive_float, positive_int
+from biped_pin.cli.common import (
+    Parser,
+    Terminated,
+    abort_open_stagings,
+    first_signal_only,
+    nonnegative_float,
+    positive_float,
+    positive_int,
+)
 from biped_pin.cli.identify import identify_verb
 from biped_pin.cli.study import sweep_verb
 from biped_pin.cli.walk import view_verb, walk_verb
@@ -118,31 +125,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _on_sigterm(signum: int, frame: object) -> None:
-    raise Terminated
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        args = build_parser().parse_args(argv)
-        return int(args.func(args))
-    except BipedError as exc:
-        print(f"biped-pin: error: {exc}", file=sys.stderr)
-        return 1
-    except BrokenPipeError:  # the reader of the output went away (`biped-pin errata | head`): stop quietly
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nor fail again at the final flush
-        return 141  # 128 + SIGPIPE, as the shell reports a command a closed pipe stopped
-    except OSError as exc:  # a file system refusal found only while writing
-        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
-        print(f"biped-pin: error: {exc.strerror or exc}{where}", file=sys.stderr)
-        return 1
-    except Terminated:
-        print("biped-pin: terminated; no partial output was left", file=sys.stderr)
-        return 143
-    except KeyboardInterrupt:
-        print("biped-pin: interrupted; no partial output was left", file=sys.stderr)
-        return 130
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    """Run the command line; returns the exit code. The first SIGINT or SIGTERM
+    interrupts the verb (any after it is ignored while it cleans up), and whatever
+    it had staged is removed, wherever the signal came.
+    """
+    with first_signal_only():
+        try:
+            args = build_parser().parse_args(argv)
+            return int(args.func(args))
+        except BipedError as exc:
+            print(f"biped-pin: error: {exc}", file=sys.stderr)
+            return 1
+        except BrokenPipeError:  # the reader of the output went away (`biped-pin errata | head`): stop quietly
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # nor fail again at the final flush
+            return 141  # 128 + SIGPIPE, as the shell reports a command a closed pipe stopped
+        except OSError as exc:  # a file system refusal found only while writing
+            where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+            print(f"biped-pin: error: {exc.strerror or exc}{where}", file=sys.stderr)
+            return 1
+        except Terminated:
+            abort_open_stagings()
+            print("biped-pin: terminated; no partial output was left", file=sys.stderr)
+            return 143
+        except KeyboardInterrupt:
+            abort_open_stagings()
+            print("biped-pin: interrupted; no partial output was left", file=sys.stderr)
+            return 130
+        finally:
+            abort_open_stagings()  # idempotent: nothing is open after a verb that ended normally

@@ -6,10 +6,10 @@ import argparse
 import contextlib
 import math
 import os
+import secrets
 import shutil
 import signal
 import sys
-import tempfile
 from pathlib import Path
 
 
@@ -134,17 +134,34 @@ def signals_handled(handler, signals: tuple[int, ...] = (signal.SIGINT, signal.S
             signal.signal(s, h)
 
 
+class _FirstSignal:
+    """Whether a SIGINT or SIGTERM has come during the outermost :func:`first_signal_only`."""
+
+    depth = 0
+    fired = False
+
+
+@contextlib.contextmanager
 def first_signal_only():
     """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
     Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
-    the shutdown that the first one started.
+    the shutdown that the first one started. Nested blocks share the outermost one's
+    first signal: an inner block restoring its handlers does not re-arm them.
     """
     def once(signum: int, frame: object) -> None:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if _FirstSignal.fired:
+            return
+        _FirstSignal.fired = True
         raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
-    return signals_handled(once)
+    if _FirstSignal.depth == 0:
+        _FirstSignal.fired = False
+    _FirstSignal.depth += 1
+    try:
+        with signals_handled(once):
+            yield
+    finally:
+        _FirstSignal.depth -= 1
 
 
 def _alive(pid: int) -> bool:
@@ -175,14 +192,20 @@ class Staging:
         self.out, self.manifest = out, MANIFEST.format(verb=verb)
         self.written: list[Path] = []
         self.made = not out.exists()
-        out.mkdir(parents=True, exist_ok=True)
         self.lock = out / LOCK
-        self._take_lock()
-        for stale in out.glob(".staging-*-*"):  # .staging-<pid>-<random> of runs that no longer exist
-            pid = stale.name.split("-")[1]
-            if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
-                shutil.rmtree(stale, ignore_errors=True)
-        self.dir = Path(tempfile.mkdtemp(dir=out, prefix=f".staging-{os.getpid()}-"))
+        self.dir = out / f".staging-{os.getpid()}-{secrets.token_hex(4)}"
+        OPEN_STAGINGS.add(self)  # from here on an interrupt, even before the with block, is undone
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+            self._take_lock()
+            for stale in out.glob(".staging-*-*"):  # .staging-<pid>-<random> of runs that no longer exist
+                pid = stale.name.split("-")[1]
+                if pid.isdigit() and int(pid) != os.getpid() and not _alive(int(pid)):
+                    shutil.rmtree(stale, ignore_errors=True)
+            self.dir.mkdir(mode=0o700)
+        except BaseException:
+            self.abort()
+            raise
 
     def _take_lock(self) -> None:
         from biped_pin.errors import InvalidInput
@@ -227,6 +250,7 @@ class Staging:
                 if "/" not in stale:
                     (self.out / stale).unlink(missing_ok=True)
             self._release()
+            OPEN_STAGINGS.discard(self)
         return moved
 
     def abort(self) -> None:
@@ -236,6 +260,7 @@ class Staging:
             if self.made:
                 with contextlib.suppress(OSError):
                     self.out.rmdir()  # only if empty
+            OPEN_STAGINGS.discard(self)
 
     def __enter__(self) -> Path:
         return self.dir
@@ -247,6 +272,19 @@ class Staging:
             self.abort()
             if isinstance(exc, OSError) and not exc.filename:  # a full disk names no file: name the folder
                 exc.filename = str(self.out)
+
+
+OPEN_STAGINGS: set[Staging] = set()
+"""The stagings of this process not yet committed or aborted (see :func:`abort_open_stagings`)."""
+
+
+def abort_open_stagings() -> None:
+    """Undo every staging not yet committed: for an interrupt that came between a
+    :class:`Staging`'s creation and its ``with`` block (or during its creation), which
+    the block's own clean-up never sees.
+    """
+    for stage in list(OPEN_STAGINGS):
+        stage.abort()
 
 
 def progress_bar(total: int, desc: str):
@@ -270,6 +308,6 @@ def report(written: list[Path], replay: Path | None = None) -> None:
         print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
-__all__ = ["LOCK", "MANIFEST", "SIGNALS", "Parser", "Staging", "Terminated", "nonnegative_float", "number", "output_file",
-           "output_folder", "positive_float", "positive_int", "progress_bar", "report", "signals_held", "usage",
-           "first_signal_only", "signals_handled"]
+__all__ = ["LOCK", "MANIFEST", "OPEN_STAGINGS", "SIGNALS", "Parser", "Staging", "Terminated", "abort_open_stagings",
+           "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder", "positive_float",
+           "positive_int", "progress_bar", "report", "signals_handled", "signals_held", "usage"]
