@@ -81,3 +81,74 @@ def test_the_adaptive_law_walks_on_the_wrong_table(robot, wrong):
     assert log.controller == "adaptive (Slotine-Li)"
     assert np.abs(log.tracking_error()).max() < 1e-3
     assert not np.allclose(law.theta, law.theta0)  # it adapted over the walk's steps
+
+
+FACTORS = (0.5, 0.8, 1.3, 1.6, 2.0, 3.0)  # the torso's mass in the law's table, x its true 8 kg
+PLANTS = ("welded", "contact-planar")
+LAWS = {
+    "computed torque": lambda m: ComputedTorque(m, 100.0**2, 200.0),
+    "Slotine-Li": lambda m: SlotineLi(m),
+    "Slotine-Li, Γ = 0": lambda m: SlotineLi(m, gamma=0.0),
+}
+
+
+def _cell(log) -> str:
+    if log.walks:
+        return f"walks, {np.abs(log.tracking_error()).max() * 1e3:.2f} mrad"
+    return f"{log.verdict} at {log.verdict_time:.3f} s"
+
+
+@pytest.fixture(scope="module")
+def comparison(robot):
+    """Each law at its default gains, its table the torso's mass times each factor, two
+    steps in the welded plant and on MuJoCo's floor, judged sagittally: 36 walks."""
+    rows = {}
+    for f in FACTORS:
+        table = load_robot(params=dataclasses.replace(P, torso=dataclasses.replace(P.torso, mass=f * P.torso.mass)))
+        for plant in PLANTS:
+            rows[(f, plant)] = [walk(robot, 2, controller=make(table.model), plant=plant,
+                                     criteria=Criteria(plane="sagittal")) for make in LAWS.values()]
+    return rows
+
+
+def _docs_rows() -> dict[tuple[float, str], list[str]]:
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "identification.md").read_text(encoding="utf-8")
+    rows = {}
+    for m in re.finditer(r"^\| x(\d+(?:\.\d+)?) \| (welded|contact-planar) \| (.*) \|$", text, re.M):
+        rows[(float(m.group(1)), m.group(2))] = [c.strip() for c in m.group(3).split("|")]
+    return rows
+
+
+def test_the_docs_comparison_table_is_what_the_walks_give(comparison):
+    """docs/identification.md's table of the three laws on wrong tables, cell by cell:
+    the same verdicts (and times), tracking errors within 0.02 mrad of the printed ones."""
+    import re
+
+    docs = _docs_rows()
+    assert set(docs) == set(comparison)
+    for key, logs in comparison.items():
+        for printed, log in zip(docs[key], logs):
+            mine = _cell(log)
+            if log.walks:
+                assert printed.startswith("walks, "), (key, printed, mine)
+                value = float(re.search(r"([\d.]+) mrad", printed).group(1))
+                assert abs(value - np.abs(log.tracking_error()).max() * 1e3) < 0.02, (key, printed, mine)
+            else:
+                assert printed == mine, (key, printed, mine)
+
+
+def test_what_the_comparison_shows(comparison):
+    """In the welded plant the adaptation cuts the error of the same law on the same
+    table by over a third, and computed torque's by over 40 %, where all three walk; on MuJoCo's floor, where a table lets Slotine-Li walk and
+    computed torque not (torso x1.6, x2), Slotine-Li walks without its adaptation too: the
+    difference is the law's structure (its torque-level feedback), not the adaptation."""
+    for f in (0.5, 0.8, 1.3):
+        ct, sl, sl0 = (np.abs(log.tracking_error()).max() for log in comparison[(f, "welded")])
+        assert all(log.walks for log in comparison[(f, "welded")])
+        assert sl < 0.65 * sl0 and sl < 0.6 * ct
+    for f in (1.6, 2.0):
+        ct, sl, sl0 = comparison[(f, "contact-planar")]
+        assert not ct.walks and sl.walks and sl0.walks

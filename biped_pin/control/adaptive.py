@@ -37,7 +37,8 @@ class SlotineLi(Controller):
         model: The Pinocchio model whose parameters the estimate starts from.
         lam: Diagonal of Lambda [1/s].
         kd: Diagonal of K_D [N m s/rad].
-        gamma: Adaptation gain: a scalar or one value per base parameter (Gamma diagonal).
+        gamma: Adaptation gain: a scalar or one value per base parameter (Gamma diagonal);
+            0 switches the adaptation off (the same law on the fixed starting table).
         base: The base parameters (:func:`biped_pin.ident.base.base_parameters` of ``model`` by default).
     """
 
@@ -55,8 +56,8 @@ class SlotineLi(Controller):
         self.base = base_parameters(model) if base is None else base
         self.theta0 = self.base.of(parameters(model))
         g = np.broadcast_to(np.asarray(gamma, dtype=float), self.theta0.shape).copy()
-        if not np.all(np.isfinite(g)) or np.any(g <= 0):
-            raise InvalidParameter(f"gamma = {gamma!r}, expected finite values > 0")
+        if not np.all(np.isfinite(g)) or np.any(g < 0):
+            raise InvalidParameter(f"gamma = {gamma!r}, expected finite values >= 0 (0: no adaptation)")
         self.gamma = g
         self.restart()
 
@@ -99,6 +100,8 @@ class SlotineLi(Controller):
         """
         e, s, _, _ = self.sliding(q, qd, ref)
         dt = self.theta - theta_true
+        if np.any(self.gamma == 0):
+            raise InvalidParameter("the Lyapunov function needs Gamma > 0 (gamma = 0 is the law without adaptation)")
         return float(0.5 * s @ H @ s + e @ (self.lam * self.kd * e) + 0.5 * dt @ (dt / self.gamma))
 
 
