@@ -141,10 +141,11 @@ def test_the_docs_comparison_table_is_what_the_walks_give(comparison):
 
 
 def test_what_the_comparison_shows(comparison):
-    """In the welded plant the adaptation cuts the error of the same law on the same
-    table by over a third, and computed torque's by over 40 %, where all three walk; on MuJoCo's floor, where a table lets Slotine-Li walk and
-    computed torque not (torso x1.6, x2), Slotine-Li walks without its adaptation too: the
-    difference is the law's structure (its torque-level feedback), not the adaptation."""
+    """In the welded plant, where all three walk, the adaptation cuts the error of the
+    same law on the same table by over a third, and computed torque's by over 40 %; on
+    MuJoCo's floor, where a table lets Slotine-Li walk and computed torque not (torso
+    x1.6, x2), Slotine-Li walks without its adaptation too: the difference is the law's
+    structure (its torque-level feedback), not the adaptation."""
     for f in (0.5, 0.8, 1.3):
         ct, sl, sl0 = (np.abs(log.tracking_error()).max() for log in comparison[(f, "welded")])
         assert all(log.walks for log in comparison[(f, "welded")])
