@@ -263,3 +263,52 @@ def test_identify_refuses_bad_input_in_one_line(ct_walk, tmp_path, change, code,
     r = run_cli("identify", str(path), *args, "--out", str(tmp_path / "o"))
     assert r.returncode == code and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not (tmp_path / "o").exists()
+
+
+@pytest.fixture(scope="module")
+def coverage_logs(robot):
+    from biped_pin.ident.excitation import exciting_log
+
+    return {"walk": walk(robot, 4, controller="ct", criteria=SAGITTAL), "stand": exciting_log(robot, 20.0)}
+
+
+def _z(log, noise, seeds):
+    z = []
+    for seed in range(seeds):
+        idn = identify(log, noise=noise, seed=seed)
+        z.append(np.abs(idn.estimate - idn.true) / idn.std_error)
+    return np.concatenate(z)
+
+
+@pytest.mark.parametrize("name, noise, within2, beyond3, median", [
+    ("walk", None, 0.12, 0.88, 7.4),
+    ("walk", (1e-4, 0.05), 1.00, 0.00, 0.02),
+    ("stand", None, 0.48, 0.40, 2.2),
+    ("stand", (1e-4, 0.05), 1.00, 0.00, 0.11),
+])
+def test_the_standard_errors_do_not_cover_the_truth(coverage_logs, name, noise, within2, beyond3, median):
+    """docs/identification.md's table: noise-free the standard errors are far too narrow
+    (the error is the differentiation's bias), with noise far too wide (coloured noise).
+    A calibrated error bar would have 95 % within 2 sigma and a median ratio of 0.67."""
+    z = _z(coverage_logs[name], noise, 8 if noise else 1)
+    assert z.size == 25 * (8 if noise else 1)
+    assert abs(np.mean(z < 2) - within2) < 0.03 and abs(np.mean(z > 3) - beyond3) < 0.03
+    assert abs(np.median(z) - median) <= 0.06 * median + 0.005
+
+
+def test_differentiated_accelerations_are_far_from_the_simulators(coverage_logs):
+    """The default rates (Savitzky-Golay of q): their qdd is 15 % (the stand) to 19 % (the
+    walk) RMS away from the plant's own (docs/identification.md)."""
+    from scipy.signal import savgol_filter
+
+    from biped_pin.ident.identify import POLYORDER, WINDOW  # noqa: F401  (the filter the docs name)
+
+    gaps = {}
+    for name, log in coverage_logs.items():
+        dt = float(np.median(np.diff(log.time)))
+        qdd = np.empty_like(log.qdd)
+        for s in np.unique(log.step_index):
+            sel = log.step_index == s
+            qdd[sel] = savgol_filter(log.q[sel], WINDOW, POLYORDER, deriv=2, delta=dt, axis=0)
+        gaps[name] = np.sqrt(np.mean((qdd - log.qdd) ** 2)) / np.sqrt(np.mean(log.qdd**2))
+    assert 0.14 < gaps["stand"] < 0.165 and 0.18 < gaps["walk"] < 0.20, gaps

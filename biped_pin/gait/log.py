@@ -36,7 +36,7 @@ class WalkLog:
         q: Configurations (N, nq) [rad, m]; qd: velocities (N, nv) [rad/s, m/s].
         qdd: The accelerations the plant integrated (N, nv) [rad/s^2, m/s^2]: a
             simulation knows them; a real robot's log would not (identification
-            differentiates qd instead, :mod:`biped_pin.ident`).
+            differentiates q instead, Savitzky-Golay, :mod:`biped_pin.ident`).
         q_ref: The references (N, nq).
         tau: Actuated joint torques [N m], (N, nu).
         voltage, current: Armature voltages [V] and currents [A], (N, nu); NaN
