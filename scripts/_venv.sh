@@ -6,16 +6,25 @@ PY="${PYTHON:-python3}"
 if [ ! -x "$VENV/bin/python" ]; then
   "$PY" -m venv "$VENV"
 fi
-_log="$(mktemp)"
-if ! { "$VENV/bin/python" -m pip install --disable-pip-version-check --upgrade pip \
-       && "$VENV/bin/python" -m pip install --disable-pip-version-check -e "$ROOT$EXTRAS"; } >"$_log" 2>&1; then
-  cat "$_log" >&2
+# pip runs only when the install is not current: the project file, the extras or the
+# Python changed since the last install into this .venv (an editable install follows
+# source edits by itself), or biped_pin does not import.
+_install_stamp="$VENV/.biped-pin-install-${EXTRAS//[^a-z]/_}.stamp"
+_install_key="$(sha256sum "$ROOT/pyproject.toml" | cut -d' ' -f1) $EXTRAS $("$VENV/bin/python" -c 'import sys; print(sys.version)')"
+if [ "$(cat "$_install_stamp" 2>/dev/null)" != "$_install_key" ] || ! "$VENV/bin/python" -c "import biped_pin" 2>/dev/null; then
+  rm -f "$_install_stamp"
+  _log="$(mktemp)"
+  if ! { "$VENV/bin/python" -m pip install --disable-pip-version-check --upgrade pip \
+         && "$VENV/bin/python" -m pip install --disable-pip-version-check -e "$ROOT$EXTRAS"; } >"$_log" 2>&1; then
+    cat "$_log" >&2
+    rm -f "$_log"
+    echo "installing biped-pin into $VENV failed (the pip output is above)" >&2
+    exit 1
+  fi
   rm -f "$_log"
-  echo "installing biped-pin into $VENV failed (the pip output is above)" >&2
-  exit 1
+  "$VENV/bin/python" -c "import biped_pin" >/dev/null
+  echo "$_install_key" >"$_install_stamp"
 fi
-rm -f "$_log"
-"$VENV/bin/python" -c "import biped_pin" >/dev/null
 
 # The compiled simulation loops (native/: C++ on the pin wheel's libpinocchio, and DAQP
 # from its sources on PyPI; about 3 minutes to build). They are built against the pin
