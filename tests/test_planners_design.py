@@ -76,3 +76,18 @@ def test_invalid_designs(pendulum, poles, words):
 def test_unobservable_output_is_refused(pendulum):
     with pytest.raises(InvalidDesign, match="unobservable"):
         observer_gains(pendulum, output="cog")
+
+
+@pytest.mark.parametrize("poles", [(-5.0, -8.0, -10.0, -15.0), (-1.0, -2.0, -3.0, -4.0), (-3.0, -9.0, -27.0, -40.0)])
+def test_ackermann_agrees_with_scipys_place_poles(pendulum, poles):
+    """The gains (Ackermann's formula, numpy only) against another engine: scipy's
+    place_poles, for the state feedback and, by duality, the observer."""
+    from scipy.signal import place_poles
+
+    A, b = pendulum.state_space()
+    c = pendulum.output_matrix()
+    k = state_feedback_gains(pendulum, poles)
+    np.testing.assert_allclose(k, place_poles(A, b.reshape(4, 1), poles).gain_matrix.ravel(), rtol=1e-9)
+    ell = observer_gains(pendulum, [2 * p for p in poles])
+    np.testing.assert_allclose(ell, place_poles(A.T, c.reshape(4, 1), [2 * p for p in poles]).gain_matrix.ravel(),
+                               rtol=1e-9)

@@ -1,5 +1,6 @@
 """Pole placement for the pendulum: state feedback (3.24)-(3.29) and the
-Luenberger observer (3.31)-(3.34), section 3.4. Uses scipy's ``place_poles``.
+Luenberger observer (3.31)-(3.34), section 3.4, by Ackermann's formula (single input:
+the placement is unique, and needs no more than numpy).
 """
 
 from __future__ import annotations
@@ -8,7 +9,6 @@ from collections.abc import Sequence
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.signal import place_poles
 
 from biped_pin.errors import InvalidDesign
 from biped_pin.planners.lipm import SpringFootPendulum, controllability_matrix, observability_matrix
@@ -36,6 +36,20 @@ def _check_poles(poles: Sequence[float], what: str) -> Array:
     return p.real
 
 
+def _ackermann(A: Array, b: Array, poles: Array) -> Array:
+    """k with eig(A - b k^T) = poles, single input: k^T = e_n^T C^-1 phi(A), C the
+    controllability matrix and phi the polynomial with those roots (Ackermann).
+    """
+    n = A.shape[0]
+    coeffs = np.real(np.poly(poles))  # phi(s) = s^n + c1 s^(n-1) + ... + cn
+    phi = np.zeros_like(A)
+    for c in coeffs:  # Horner: phi(A)
+        phi = phi @ A + c * np.eye(n)
+    e_n = np.zeros(n)
+    e_n[-1] = 1.0
+    return np.linalg.solve(controllability_matrix(A, b).T, e_n) @ phi
+
+
 def state_feedback_gains(pendulum: SpringFootPendulum, poles: Sequence[float] = THESIS_POLES) -> Array:
     """Gains k of u = -k^T x (3.24) placing the eigenvalues of A - b k^T at ``poles``.
 
@@ -46,7 +60,7 @@ def state_feedback_gains(pendulum: SpringFootPendulum, poles: Sequence[float] = 
     A, b = pendulum.state_space()
     if np.linalg.matrix_rank(controllability_matrix(A, b)) < 4:
         raise InvalidDesign("the pendulum is not controllable from u = xdd_cg")
-    return np.asarray(place_poles(A, b.reshape(4, 1), p).gain_matrix, dtype=float).reshape(4)
+    return _ackermann(A, b, p)
 
 
 def observer_gains(
@@ -74,4 +88,4 @@ def observer_gains(
             f"output {output!r} leaves the pendulum unobservable (observability rank {rank}, expected 4); "
             "use output='reaction_torque'"
         )
-    return np.asarray(place_poles(A.T, c.reshape(4, 1), p).gain_matrix, dtype=float).reshape(4)
+    return _ackermann(A.T, c, p)  # duality: eig(A - l c^T) = eig(A^T - c l^T)
