@@ -109,3 +109,75 @@ def test_footsteps_straight_sideways_and_to_a_target():
         assert abs(b.yaw - a.yaw) <= 0.25 + 1e-12
     with pytest.raises(InvalidParameter):
         straight(RIGHT, LEFT, 0, 0.2)
+
+
+@pytest.mark.parametrize("start", [1.0, 5.0, -3.0])
+def test_the_preview_plan_is_the_same_walk_wherever_it_starts(start):
+    """The same slow 2-step walk started at x = 0 and at x = start (and shifted sideways):
+    the CoM, the ZMP and the margins are the same, shifted (they were 64.6 mm at 0 and
+    -53.4 and -667 mm at 1 and 5 m: the summed law ran in world coordinates)."""
+    def plan_at(x, y):
+        R, L = Footstep("right", x, y - 0.1), Footstep("left", x, y + 0.1)
+        sup = timeline(R, L, straight(R, L, 2, 0.2), 2.0, 2.0, SOLE)
+        return preview_plan(sup, 0.85), sup
+
+    home, sup0 = plan_at(0.0, 0.0)
+    away, sup1 = plan_at(start, 0.5 * start)
+    np.testing.assert_allclose(away.com - [start, 0.5 * start], home.com, atol=1e-9)
+    np.testing.assert_allclose(away.zmp - [start, 0.5 * start], home.zmp, atol=1e-9)
+    np.testing.assert_allclose(margins(away, sup1), margins(home, sup0), atol=1e-9)
+    assert margins(home, sup0).min() > 0.06
+
+
+def test_the_preview_gains_are_the_optimal_ones():
+    """Kajita's case (z_c = 0.814 m, T = 5 ms, Qe = 1, R = 1e-6), checked two ways that do
+    not use the code's Riccati solution: (1) P satisfies the Riccati equation of the
+    augmented system and Gi, Gx, Gd follow from it by their definitions (explicit matrix
+    powers); (2) the law's first 200 inputs on a staircase reference equal the optimum of
+    the same cost over an 8 s horizon, solved as one least-squares problem in the input
+    increments (no Riccati at all), to 0.3 %. A 1 % change of Gx fails both."""
+    from scipy.linalg import solve_discrete_are
+
+    dt, zc = KAJITA["dt"], KAJITA["height"]
+    g = preview_gains(dt, zc, qe=KAJITA["qe"], r=KAJITA["r"], preview=KAJITA["preview"])
+    A, B, C = cart_table(dt, zc)
+    At = np.block([[np.eye(1), C @ A], [np.zeros((3, 1)), A]])
+    Bt = np.vstack([C @ B, B])
+    It = np.array([[1.0], [0.0], [0.0], [0.0]])
+    Q = np.diag([KAJITA["qe"], 0.0, 0.0, 0.0])
+    R = KAJITA["r"]
+    P = solve_discrete_are(At, Bt, Q, np.array([[R]]))
+    S = R + (Bt.T @ P @ Bt).item()
+    K = (Bt.T @ P @ At) / S
+    residual = At.T @ P @ At - P + Q - (At.T @ P @ Bt) @ (Bt.T @ P @ At) / S
+    assert np.abs(residual).max() < 1e-8 * np.abs(P).max()
+    np.testing.assert_allclose([g.gi, *g.gx[0]], K[0], rtol=1e-9)
+    Ac = At - Bt @ K
+    for j in (1, 2, 10, 100, 300):  # Gd(j) = -(R + Bt^T P Bt)^-1 Bt^T (Ac^T)^(j-1) P It; gd[j-1]
+        expected = -(Bt.T @ np.linalg.matrix_power(Ac.T, j - 1) @ P @ It).item() / S
+        assert g.gd[j - 1] == pytest.approx(expected, rel=1e-8, abs=1e-9 * abs(g.gd).max())
+
+    # (2): the optimum over a long horizon, from rest, by least squares in du, against the
+    # law with a 4 s preview (at 1.6 s a stair entering the window makes the law's jerk jump
+    # by the truncated gains: the same gains, another horizon).
+    g = preview_gains(dt, zc, qe=KAJITA["qe"], r=KAJITA["r"], preview=4.0)
+    n, M = 200, int(round(8.0 / dt))
+    t = np.arange(M) * dt
+    ref = 0.1 * np.clip(np.floor(t - 0.5), 0, 4) * (t >= 1.5)
+    # zmp_k = C x_k, x_{k+1} = A x_k + B u_k, u_k = sum_{i<=k} du_i: zmp is linear in du,
+    # zmp = G du with G[k, i] = step[k - i], the zmp's response to a unit step of u.
+    from scipy.linalg import toeplitz
+
+    step, x = np.zeros(M), np.zeros(3)
+    for m in range(1, M):
+        x = A @ x + B[:, 0]
+        step[m] = (C @ x).item()
+    G = toeplitz(step, np.zeros(M))
+    lhs = np.vstack([np.sqrt(KAJITA["qe"]) * G, np.sqrt(R) * np.eye(M)])
+    rhs = np.concatenate([np.sqrt(KAJITA["qe"]) * ref, np.zeros(M)])
+    du = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    optimal_u = np.cumsum(du)[:n]
+    law = preview_track(g, ref)
+    law_u = np.diff(law.state[:, 2])[:n] / dt  # the held jerk of each period
+    scale = np.abs(optimal_u).max()
+    assert np.abs(law_u - optimal_u).max() < 3e-3 * scale

@@ -87,23 +87,36 @@ class PreviewPlan:
 
 
 def preview_track(gains: PreviewGains, reference: Array, x0: Array | None = None, g: float = 9.81) -> PreviewPlan:
-    """Track the ZMP reference (n,) [m], sampled at the gains' dt; the reference is held at
-    its last value beyond its end (the preview looks past it).
+    """Track the ZMP reference (n,) [m], sampled at the gains' dt, from the state ``x0``
+    (c [m], c' [m/s], c'' [m/s^2]; at rest above the reference's first point when omitted),
+    with no jerk before the start; the reference is held at its last value beyond its end
+    (the preview looks past it).
+
+    The law is Katayama's incremental servo law summed from the start,
+
+        u_k = -Gi sum_{i<=k} e_i - Gx (x_k - x_0) - sum_j Gd(j) (p_ref(k+j) - p_ref(j-1)),
+
+    which is the module docstring's summed form with the input held at zero before the
+    start. It is translation-invariant (only differences enter), and optimal from rest:
+    Kajita's summed form in world coordinates implies an input before the start (the walk
+    then depended on where it began, and jerked at its first sample).
     """
     ref = np.asarray(reference, dtype=float)
+    x = np.array([ref[0], 0.0, 0.0]) if x0 is None else np.asarray(x0, dtype=float).copy()
     A, B, C = cart_table(gains.dt, gains.height, g)
     N = gains.gd.size
     padded = np.concatenate([ref, np.full(N, ref[-1])])
-    # sum_j Gd(j) p_ref(k + j), j = 1..N (gd[0] multiplies p_ref(k + 1) in the servo form)
-    future = np.array([gains.gd @ padded[k + 1:k + 1 + N] for k in range(ref.size)])
-    x = np.zeros(3) if x0 is None else np.asarray(x0, dtype=float).copy()
+    # sum_j Gd(j) p_ref(k + j), j = 1..N (gd[0] multiplies p_ref(k + 1) in the servo form),
+    # less its value already seen at the start, sum_j Gd(j) p_ref(j - 1)
+    future = np.array([gains.gd @ padded[k + 1:k + 1 + N] for k in range(ref.size)]) - gains.gd @ padded[:N]
+    start = x.copy()
     states, zmp = np.empty((ref.size, 3)), np.empty(ref.size)
     err = 0.0
     for k in range(ref.size):
         states[k] = x
         zmp[k] = float((C @ x)[0])
         err += zmp[k] - ref[k]
-        u = -gains.gi * err - float((gains.gx @ x)[0]) - future[k]
+        u = -gains.gi * err - float((gains.gx @ (x - start))[0]) - future[k]
         x = A @ x + B[:, 0] * u
     return PreviewPlan(np.arange(ref.size, dtype=float) * gains.dt, states, zmp)
 
