@@ -61,7 +61,8 @@ def test_unreachable_gait_exits_1_with_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("sig, code, twice", [(signal.SIGINT, 130, False), (signal.SIGTERM, 143, False),
-                                             (signal.SIGINT, 130, True), (signal.SIGTERM, 143, True)])
+                                             (signal.SIGINT, 130, True), (signal.SIGTERM, 143, True),
+                                             (signal.SIGHUP, 129, False), (signal.SIGQUIT, 131, False)])
 def test_interrupted_walk_leaves_no_partial_output(tmp_path, sig, code, twice):
     """One signal, or two at once: exit 130 or 143, one line, and nothing left in the folder
     (a 4-step walk on MuJoCo's floor: seconds, far longer than the signal takes to come)."""
@@ -557,3 +558,103 @@ def test_a_dangling_symlink_as_out_is_named(tmp_path):
     (tmp_path / "link").symlink_to(tmp_path / "nowhere")
     out = run("walk", "--steps", "1", "--out", str(tmp_path / "link"))
     assert out.returncode == 2 and "symbolic link to nothing" in out.stderr and len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["walk", "--distance", "1e308"], "--distance"),
+    (["walk", "--robot", "talos_legs", "--planner", "mpc", "--side-steps", "nan"], "--side-steps"),
+    (["walk", "--robot", "talos_legs", "--planner", "mpc", "--side-steps", "1e300"], "--side-steps"),
+    (["walk", "--steps", "10000000", "--max-steps", "10000000"], "--steps"),
+    (["walk", "--steps", "100000", "--max-steps", "100000"], "--steps/--duration/--dt"),
+    (["walk", "--out", ""], "--out"),
+])
+def test_runaway_or_empty_flags_are_one_line_before_any_work(tmp_path, args, flag):
+    """Found by a hostile probe: an OverflowError traceback (1e308 m), exit 1 without the
+    flag (a NaN side step), 19 s and 1.75 GB before a refusal that blamed --duration (1e7
+    steps), and an empty --out written into the current folder."""
+    out = [] if "--out" in args else ["--out", str(tmp_path / "o")]
+    r = subprocess.run([*CLI, *args, *out], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert r.returncode == 2 and flag in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_loopback_addresses_are_told_apart_from_exposure():
+    from biped_pin.cli.walk import is_loopback
+
+    assert all(is_loopback(h) for h in ("127.0.0.1", "127.0.0.2", "localhost", "::ffff:127.0.0.1", "0x7f000001"))
+    assert not any(is_loopback(h) for h in ("0.0.0.0", "8.8.8.8", "::"))
+
+
+def _good_log(tmp_path):
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path / "w")).returncode == 0
+    with np.load(tmp_path / "w" / "walk.npz") as z:
+        return dict(z)
+
+
+@pytest.mark.parametrize("change, words", [
+    (lambda f: f.update(base_placement=np.full_like(f["base_placement"], np.nan)), "not finite"),
+    (lambda f: f.update(q=f["q"] + 0j), "expected real numbers"),
+    (lambda f: f.update(time=f["time"] * 1e5), "more than a replay's 100000"),
+    (lambda f: f.update(time=f["time"] * 1e12), "more than a replay's 100000"),
+])
+def test_view_refuses_logs_it_cannot_draw_in_one_line(tmp_path, change, words):
+    """A NaN pose was a LinAlgError, complex q a Pinocchio ArgumentError, a log stretched
+    to 1e12 times its length an 873 TiB allocation (1e5: a hang): each is one line, exit 1."""
+    fields = _good_log(tmp_path)
+    change(fields)
+    np.savez(tmp_path / "bad.npz", **fields)
+    r = run("view", str(tmp_path / "bad.npz"), "--seconds", "0.1")
+    assert r.returncode == 1 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_a_text_file_is_not_a_walk_log_and_whole_numbers_are_numbers(tmp_path):
+    (tmp_path / "notes.npz").write_text("my notes\n")
+    r = run("view", str(tmp_path / "notes.npz"))
+    assert r.returncode == 1 and "not a .npz archive" in r.stderr, r.stderr
+    fields = _good_log(tmp_path)
+    fields["q"] = np.round(fields["q"] * 1000).astype(np.int64)  # milliradians, stored as integers
+    np.savez(tmp_path / "ints.npz", **fields)
+    from biped_pin.gait.log import WalkLog
+
+    assert WalkLog.load(tmp_path / "ints.npz").q.dtype == np.float64
+
+
+def test_identify_refuses_an_out_that_would_overwrite_its_input(tmp_path):
+    """A log named identification.csv in the --out folder was overwritten by the table."""
+    import shutil
+
+    _good_log(tmp_path)
+    target = tmp_path / "E"
+    target.mkdir()
+    shutil.copy(tmp_path / "w" / "walk.npz", target / "identification.csv")
+    before = (target / "identification.csv").read_bytes()
+    r = run("identify", str(target / "identification.csv"), "--out", str(target))
+    assert r.returncode == 2 and "would overwrite" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert (target / "identification.csv").read_bytes() == before
+
+
+@pytest.mark.parametrize("edit, words", [
+    (lambda t: t.replace('ixx="0.002"', 'ixx="-1"', 1), "not positive semi-definite"),
+    (lambda t: t.replace('ixy="0"', 'ixy="100"', 1), "not positive semi-definite"),
+    (lambda t: t.replace('<mass value="0.25"/>', '<mass value="1e308"/>', 1), "at most 1e+06"),
+])
+def test_summary_refuses_a_urdf_no_body_could_have(tmp_path, edit, words):
+    assert run("urdf", str(tmp_path / "a.urdf")).returncode == 0
+    text = (tmp_path / "a.urdf").read_text()
+    bad = edit(text)
+    assert bad != text
+    (tmp_path / "b.urdf").write_text(bad)
+    r = run("summary", "--urdf", str(tmp_path / "b.urdf"))
+    assert r.returncode == 1 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
+def test_view_for_a_very_long_time_sleeps_in_chunks(tmp_path):
+    """--seconds 1e308 was an OverflowError in time.sleep once the server had started."""
+    _good_log(tmp_path)
+    proc = subprocess.Popen([*CLI, "view", str(tmp_path / "w" / "walk.npz"), "--seconds", "1e308"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = proc.stdout.readline()
+    assert "live playback" in first, first
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in err, err

@@ -445,3 +445,64 @@ def test_a_store_that_is_the_table_or_not_a_resume_file_is_refused(tmp_path):
                               str(out)], capture_output=True, text=True, timeout=60)
         assert run.returncode == 2 and "--store" in run.stderr and len(run.stderr.strip().splitlines()) == 1
     assert mine.read_text() == "my notes\n" and not (tmp_path / "r.csv").exists()
+
+
+def _sweep(tmp_path, *args, timeout=300):
+    return subprocess.run([sys.executable, "-m", "biped_pin", "sweep", *args], capture_output=True, text=True,
+                          timeout=timeout, cwd=tmp_path)
+
+
+@pytest.mark.parametrize("text, extra, words", [
+    ("[grid]\nstride = " + "[" * 5000 + "0.2" + "]" * 5000 + "\n", [], "nests its values too deeply"),
+    ('[grid]\nstride = [0.2, 0.3]\n[fixed]\nn_steps = 1\n', ["--plot", "energy_J", "--x", "stride", "--y", "stride"],
+     "both are 'stride'"),
+    ('[grid]\nstride = [0.2, 0.3]\n[fixed]\nn_steps = 1\n', ["--plot", "energy_J", "--x", "omega", "--y", "stride"],
+     "'omega' is not set by"),
+])
+def test_a_space_or_plot_that_cannot_work_is_refused_before_any_walk(tmp_path, text, extra, words):
+    """A deeply nested TOML was a RecursionError of 3000 lines; --x equal to --y, or a
+    parameter the space does not set, failed only after every walk."""
+    (tmp_path / "s.toml").write_text(text)
+    r = _sweep(tmp_path, "s.toml", "--out", "r.csv", *extra)
+    assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr[-500:]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_a_stored_row_is_used_only_if_it_is_that_samples(tmp_path):
+    """Rows of the resume file whose parameters are not their sample's, or whose metrics
+    have the wrong types, are recomputed, not copied into the table."""
+    from biped_pin.study.store import stored_line
+
+    space = {"stride": [0.2, 0.3]}
+    fixed = {"n_steps": 1, "judge": "sagittal"}
+    first = sweep(space, executor="serial", progress=False, fixed=fixed)
+    rows = first.to_dict("records")
+    forged = dict(rows[0], stride=0.99)  # the right sample id, another stride
+    typed = dict(rows[1], completed="yes")
+    store = tmp_path / "r.jsonl"
+    store.write_text(stored_line(forged) + stored_line(typed))
+    again = sweep(space, executor="serial", progress=False, fixed=fixed, store=store)
+    assert again.attrs["computed"] == 2
+    assert sorted(again["stride"]) == [0.2, 0.3] and again["completed"].map(type).eq(bool).all()
+
+
+def test_a_second_sweep_into_the_same_table_is_refused_and_another_spaces_rows_are_kept(tmp_path):
+    """Two sweeps into one --out at once: the second is refused in one line (the last one
+    used to win silently). A resume file holding another space's finished walks is kept,
+    not deleted with this sweep's."""
+    import os
+
+    (tmp_path / "s.toml").write_text('[grid]\nstride = [0.2]\n[fixed]\nn_steps = 1\njudge = "sagittal"\n')
+    (tmp_path / ".r.csv.biped-pin.lock").write_text(f"{os.getpid()}\n")  # held by a live process (this one)
+    r = _sweep(tmp_path, "s.toml", "--out", "r.csv")
+    assert r.returncode == 1 and "another biped-pin run" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "r.csv").exists()
+    (tmp_path / ".r.csv.biped-pin.lock").unlink()
+    other = {m: 1.0 for m in METRICS} | {"sample_id": "0123456789abcdef", "stride": 0.5}
+    from biped_pin.study.store import stored_line
+
+    (tmp_path / "r.csv.partial.jsonl").write_text(stored_line(other))
+    r = _sweep(tmp_path, "s.toml", "--out", "r.csv")
+    assert r.returncode == 0, r.stderr
+    assert "kept" in r.stderr and (tmp_path / "r.csv.partial.jsonl").read_text().startswith(stored_line(other))
+    assert not (tmp_path / ".r.csv.biped-pin.lock").exists()

@@ -21,6 +21,7 @@ from biped_pin.cli.common import (
     abort_open_stagings,
     first_signal_only,
     nonnegative_float,
+    number,
     positive_float,
     positive_int,
 )
@@ -28,6 +29,15 @@ from biped_pin.cli.identify import identify_verb
 from biped_pin.cli.study import sweep_verb
 from biped_pin.cli.walk import view_verb, walk_verb
 from biped_pin.errors import BipedError
+
+MAX_SIDE_STEP = 1.0  # [m] a side step longer than any biped's leg is no step
+
+
+def side_step(text: str) -> float:
+    v = number(text, -MAX_SIDE_STEP, strict=False)
+    if v > MAX_SIDE_STEP:
+        raise argparse.ArgumentTypeError(f"{v} m: a side step is from -{MAX_SIDE_STEP} to {MAX_SIDE_STEP} m")
+    return v
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -58,7 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
     feet = p.add_mutually_exclusive_group()
-    feet.add_argument("--side-steps", type=float, metavar="M",
+    feet.add_argument("--side-steps", type=side_step, metavar="M",
                       help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")
     feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default="thesis",
@@ -144,10 +154,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
             print(f"biped-pin: error: {exc.strerror or exc}{where}", file=sys.stderr)
             return 1
-        except Terminated:
+        except Terminated as exc:
             abort_open_stagings()
             print("biped-pin: terminated; no partial output was left", file=sys.stderr)
-            return 143
+            return 128 + exc.signum
         except KeyboardInterrupt:
             abort_open_stagings()
             print("biped-pin: interrupted; no partial output was left", file=sys.stderr)

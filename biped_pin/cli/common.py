@@ -14,7 +14,13 @@ from pathlib import Path
 
 
 class Terminated(KeyboardInterrupt):
-    """SIGTERM, handled like Ctrl-C: the run unwinds and leaves no partial output."""
+    """SIGTERM (or SIGHUP, SIGQUIT: ``signum``), handled like Ctrl-C: the run unwinds and
+    leaves no partial output; the exit code is 128 + signum.
+    """
+
+    def __init__(self, signum: int = signal.SIGTERM) -> None:
+        super().__init__(signum)
+        self.signum = int(signum)
 
 
 class Parser(argparse.ArgumentParser):
@@ -31,13 +37,17 @@ def usage(message: str) -> None:
     raise SystemExit(2)
 
 
+MAX_COUNT = 100_000
+"""The largest count a flag takes (steps, workers, samples): more is no study but a runaway."""
+
+
 def positive_int(text: str) -> int:
     try:
         v = int(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"{v} must be >= 1")
+    if v < 1 or v > MAX_COUNT:
+        raise argparse.ArgumentTypeError(f"{v} must be from 1 to {MAX_COUNT}")
     return v
 
 
@@ -69,6 +79,8 @@ def output_folder(path: str, flag: str) -> Path:
     """``path`` as an output folder, checked before any work: exit 2 naming ``flag`` when
     it is a file, lies under a file, or cannot be written.
     """
+    if not path.strip():
+        usage(f"argument {flag}: an empty path, expected a folder (. for this one)")
     p = Path(path)
     if p.is_symlink() and not p.exists():
         usage(f"argument {flag}: {path!r} is a symbolic link to nothing, expected a folder")
@@ -86,6 +98,8 @@ def output_folder(path: str, flag: str) -> Path:
 
 def output_file(path: str, flag: str) -> Path:
     """``path`` as an output file, checked before any work (exit 2 naming ``flag``)."""
+    if not path.strip():
+        usage(f"argument {flag}: an empty path, expected a file name")
     p = Path(path)
     if p.is_dir():
         usage(f"argument {flag}: {path!r} is a folder, expected a file name")
@@ -93,7 +107,7 @@ def output_file(path: str, flag: str) -> Path:
     return p
 
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
 """The signals held while a run's outputs move into place (delivered right after)."""
 
 LOCK = ".biped-pin.lock"
@@ -134,6 +148,10 @@ def signals_handled(handler, signals: tuple[int, ...] = (signal.SIGINT, signal.S
             signal.signal(s, h)
 
 
+STOPPING = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+"""The signals that stop a run: Ctrl-C, kill, a closed terminal, Ctrl-\\."""
+
+
 class _FirstSignal:
     """Whether a SIGINT or SIGTERM has come during the outermost :func:`first_signal_only`."""
 
@@ -152,13 +170,13 @@ def first_signal_only():
         if _FirstSignal.fired:
             return
         _FirstSignal.fired = True
-        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+        raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
     if _FirstSignal.depth == 0:
         _FirstSignal.fired = False
     _FirstSignal.depth += 1
     try:
-        with signals_handled(once):
+        with signals_handled(once, STOPPING):
             yield
     finally:
         _FirstSignal.depth -= 1
@@ -172,6 +190,52 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
+
+
+def refuse_overwriting_inputs(out: Path, verb: str, names: set[str], inputs: list[str], flag: str) -> None:
+    """Exit 2 (before any work) if an input lies in ``out`` under a name the verb writes
+    there (``names``) or wrote there last time (its manifest): its run would replace
+    or remove its own input.
+    """
+    listed = out / MANIFEST.format(verb=verb)
+    owned = names | (set(listed.read_text(encoding="utf-8").split()) if listed.is_file() else set())
+    for path in inputs:
+        p = Path(path)
+        if p.name in owned and p.resolve().parent == out.resolve():
+            usage(f"argument {flag}: {path!r} holds this run's input, which {verb} would overwrite or remove there "
+                  f"(its outputs: {sorted(names)}); choose another --out")
+
+
+def take_lock(lock: Path, where: Path) -> None:
+    """Create ``lock`` holding this process's pid, or refuse (one line) while a live
+    process holds it; a lock left by a process that no longer exists is taken over.
+    """
+    from biped_pin.errors import InvalidInput
+
+    for _ in range(2):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                holder = int(lock.read_text(encoding="utf-8").strip() or "0")
+            except (OSError, ValueError):
+                holder = 0
+            if holder and _alive(holder):
+                raise InvalidInput(f"{where}: another biped-pin run (pid {holder}) is writing there; wait "
+                                   "for it or choose another --out") from None
+            lock.unlink(missing_ok=True)  # left by a run that was killed
+            continue
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(f"{os.getpid()}\n")
+        return
+    raise InvalidInput(f"{where}: could not take {lock.name} there")
+
+
+def release_lock(lock: Path) -> None:
+    """Remove ``lock`` if this process holds it."""
+    with contextlib.suppress(OSError):
+        if lock.read_text(encoding="utf-8").strip() == str(os.getpid()):
+            lock.unlink()
 
 
 class Staging:
@@ -208,30 +272,10 @@ class Staging:
             raise
 
     def _take_lock(self) -> None:
-        from biped_pin.errors import InvalidInput
-
-        for _ in range(2):
-            try:
-                fd = os.open(self.lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                try:
-                    holder = int(self.lock.read_text(encoding="utf-8").strip() or "0")
-                except (OSError, ValueError):
-                    holder = 0
-                if holder and _alive(holder):
-                    raise InvalidInput(f"{self.out}: another biped-pin run (pid {holder}) is writing there; wait "
-                                       "for it or choose another --out") from None
-                self.lock.unlink(missing_ok=True)  # left by a run that was killed
-                continue
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(f"{os.getpid()}\n")
-            return
-        raise InvalidInput(f"{self.out}: could not take {LOCK} there")
+        take_lock(self.lock, self.out)
 
     def _release(self) -> None:
-        with contextlib.suppress(OSError):
-            if self.lock.read_text(encoding="utf-8").strip() == str(os.getpid()):
-                self.lock.unlink()
+        release_lock(self.lock)
 
     def commit(self) -> list[Path]:
         with signals_held():
@@ -308,6 +352,7 @@ def report(written: list[Path], replay: Path | None = None) -> None:
         print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
-__all__ = ["LOCK", "MANIFEST", "OPEN_STAGINGS", "SIGNALS", "Parser", "Staging", "Terminated", "abort_open_stagings",
-           "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder", "positive_float",
-           "positive_int", "progress_bar", "report", "signals_handled", "signals_held", "usage"]
+__all__ = ["LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "SIGNALS", "STOPPING", "Parser", "Staging", "Terminated",
+           "abort_open_stagings", "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder",
+           "positive_float", "positive_int", "progress_bar", "refuse_overwriting_inputs", "release_lock", "report",
+           "signals_handled", "signals_held", "take_lock", "usage"]

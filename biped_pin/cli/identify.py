@@ -8,9 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_pin.cli.common import Staging, output_folder, report, usage
+from biped_pin.cli.common import Staging, output_folder, refuse_overwriting_inputs, report, usage
 
 NAME_WIDTH = 48  # characters of a parameter's name on the console
+OUTPUTS = ("identification.csv", "identification_torques.png")
 
 
 def _noise(text: str | None) -> tuple[float, float] | None:
@@ -35,6 +36,7 @@ def identify_verb(args: argparse.Namespace) -> int:
     if args.seed < 0:
         usage(f"argument --seed: {args.seed}, expected a whole number >= 0")
     out = output_folder(args.out, "--out")
+    refuse_overwriting_inputs(out, "identify", set(OUTPUTS), args.logs, "--out")
     for path in args.logs:
         if not Path(path).is_file():
             usage(f"argument LOG: {path!r} is not a file, expected a walk log (.npz) written by 'biped-pin walk'")
@@ -57,9 +59,9 @@ def identify_verb(args: argparse.Namespace) -> int:
                                     "NOT physical: no robot with positive masses and inertias reproduces it"))
     stage = Staging(out, "identify")
     with stage as tmp:
-        with open(tmp / "identification.csv", "w", newline="", encoding="utf-8") as fh:
+        with open(tmp / OUTPUTS[0], "w", newline="", encoding="utf-8") as fh:
             csv.writer(fh).writerows(rows)
-        _figure(idn, logs[0], args.accel, tmp / "identification_torques.png")
+        _figure(idn, logs[0], args.accel, tmp / OUTPUTS[1])
     report(stage.written)
     return 0
 

@@ -10,7 +10,7 @@ from concurrent.futures import BrokenExecutor
 from pathlib import Path
 from typing import NoReturn
 
-from biped_pin.cli.common import Terminated, output_file, signals_handled, usage
+from biped_pin.cli.common import Terminated, output_file, release_lock, signals_handled, take_lock, usage
 
 WORKERS_PER_CORE = 2  # a sweep's local workers at most: more only share the cores and the memory
 SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz on one core, measured (docs/performance.md)
@@ -19,7 +19,8 @@ SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz 
 def sweep_verb(args: argparse.Namespace) -> int:
     from biped_pin.errors import InvalidParameter
     from biped_pin.study.files import load_space, plot_metric, write_table
-    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, sweep
+    from biped_pin.study.store import foreign_rows
+    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, sample_id, sweep
 
     out = output_file(args.out, "--out")
     if out.suffix not in (".parquet", ".csv"):
@@ -40,6 +41,13 @@ def sweep_verb(args: argparse.Namespace) -> int:
         samples = expand(space, fixed, args.max_samples)
     except InvalidParameter as exc:
         usage(f"argument SPACE: {args.space}: {exc}")
+    if args.plot:  # the two axes: parameters this space sets, and not the same one
+        given = set().union(*(s.keys() for s in samples))
+        for flag, name in (("--x", args.x), ("--y", args.y)):
+            if name not in given:
+                usage(f"argument {flag}: {name!r} is not set by {args.space}; expected one of {sorted(given)}")
+        if args.x == args.y:
+            usage(f"arguments --x/--y: both are {args.x!r}; the plot needs two parameters")
     cores = os.cpu_count() or 1
     workers = 1 if args.workers == 1 else min(args.workers or cores, WORKERS_PER_CORE * cores, len(samples))
     if args.workers and workers < args.workers and not args.scheduler:
@@ -71,9 +79,11 @@ def sweep_verb(args: argparse.Namespace) -> int:
         usage(f"argument --store: {args.store!r} is --out itself; the resume file and the table must differ")
     if store.exists() and store.stat().st_size and not _is_store(store):
         usage(f"argument --store: {str(store)!r} exists and is not a sweep's resume file (JSON lines); not appended to")
+    lock = out.with_name(f".{out.name}.biped-pin.lock")
+    take_lock(lock, out)  # a second sweep into the same table at once is refused
     finished = False
     try:
-        with stopped_at_once_by_signals(store):
+        with stopped_at_once_by_signals(store, lock):
             table = sweep(samples, executor=executor, progress=sys.stderr.isatty(), store=store)
         finished = True
     except BrokenExecutor as exc:
@@ -89,9 +99,17 @@ def sweep_verb(args: argparse.Namespace) -> int:
             client.close()
         elif not isinstance(executor, str):
             executor.shutdown(wait=finished, cancel_futures=True)
-    write_table(table, out)
-    if not args.store:
-        store.unlink(missing_ok=True)  # the results are whole: the resume file has done its job
+        if not finished:
+            release_lock(lock)
+    try:
+        write_table(table, out)
+        others = foreign_rows(store, {sample_id(s) for s in samples})
+        if others:  # rows of another space's sweep: not this run's to remove
+            print(f"biped-pin: note: kept {store}: it also holds {others} rows of other samples", file=sys.stderr)
+        elif not args.store:
+            store.unlink(missing_ok=True)  # the results are whole: the resume file has done its job
+    finally:
+        release_lock(lock)
     ok = int(table["completed"].sum())
     print(f"{len(table)} walks ({table.attrs['computed']} computed now), {ok} completed; wrote {out}")
     if args.plot:
@@ -114,15 +132,15 @@ def _is_store(path: Path) -> bool:
     return isinstance(first, dict) and "sample_id" in first
 
 
-def stopped_at_once_by_signals(store: Path):
+def stopped_at_once_by_signals(store: Path, lock: Path):
     """For the block: the first SIGINT or SIGTERM ends the sweep right in its handler
     (:func:`stop_now`), so no exception has to travel up through code that may swallow
     it (a callback, a finaliser) and no second signal can break the shutdown.
     """
-    return signals_handled(lambda signum, frame: stop_now(store, signum == signal.SIGTERM))
+    return signals_handled(lambda signum, frame: stop_now(store, signum == signal.SIGTERM, lock))
 
 
-def stop_now(store: Path, terminated: bool) -> NoReturn:
+def stop_now(store: Path, terminated: bool, lock: Path | None = None) -> NoReturn:
     """End an interrupted sweep at once: its local workers terminated (their walks in
     flight are not waited for: those rows are not kept), one line saying how many
     finished walks the resume file really keeps, and the exit (130, or 143 for SIGTERM)
@@ -139,6 +157,8 @@ def stop_now(store: Path, terminated: bool) -> NoReturn:
         child.kill()  # a walk in flight has nothing to save: its row is written only when it ends
     for child in children:
         child.join(timeout=5)
+    if lock is not None:
+        release_lock(lock)
     n = len(read_store(store))
     kept = f"the {n} walks finished so far are kept in {store}" if n else "no walk had finished"
     sys.stderr.write(f"biped-pin: {'terminated' if terminated else 'interrupted'}; no table was written; {kept}; "

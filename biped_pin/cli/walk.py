@@ -8,7 +8,6 @@ import time
 
 from biped_pin.cli.common import Staging, Terminated, first_signal_only, output_folder, progress_bar, report, usage
 
-LOOPBACK = ("127.0.0.1", "localhost", "::1")
 """Addresses that serve this machine only."""
 
 
@@ -58,6 +57,9 @@ def walk_verb(args: argparse.Namespace) -> int:
     if args.distance is not None:
         if args.distance < gait.advance:
             usage(f"argument --distance: {args.distance} m is shorter than one step ({gait.advance} m)")
+        if args.distance / gait.advance > args.max_steps + 1:  # before anything is counted or built for them
+            usage(f"argument --distance: {args.distance:g} m takes more than {args.max_steps} steps of {gait.advance} m "
+                  "(--max-steps raises the limit)")
         n, rest = steps_for_distance(args.distance, gait)
         if n > args.max_steps:  # before anything is built for them
             usage(f"argument --distance: {args.distance} m takes {n} steps of {gait.advance} m, more than "
@@ -69,12 +71,12 @@ def walk_verb(args: argparse.Namespace) -> int:
     if footsteps is not None:
         n = len(footsteps) - 1
     controller = args.controller or "ct"
+    samples = walk_samples(n, gait, args.dt)
+    if samples > MAX_WALK_SAMPLES:  # before the walk's phases are even listed
+        usage(f"arguments --steps/--duration/--dt: {n} steps ({n + 1} phases of {gait.duration} s) at {args.dt} s make "
+              f"{samples:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
-    samples = walk_samples(n, gait, args.dt)
-    if samples > MAX_WALK_SAMPLES:
-        usage(f"argument --duration: {n + 1} phases of {gait.duration} s at --dt {args.dt} s make {samples:.3g} samples, "
-              f"more than {MAX_WALK_SAMPLES:.0e}")
     stage = Staging(out, "walk")
     with first_signal_only(), stage as folder:  # a second Ctrl-C cannot cut the clean-up the first started
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
@@ -101,6 +103,23 @@ def summary_line(name: str, n_steps: int, log) -> str:
     return (f"{name} walked {done} of {n_steps} steps{until}: its CoM moved {travel:.2f} m in {walked:.1f} s with "
             f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
             f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
+
+
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` is this machine only: localhost, or a loopback address (127.0.0.0/8, ::1,
+    or one of them written another way).
+    """
+    import ipaddress
+    import socket
+
+    if host == "localhost":
+        return True
+    try:
+        address = ipaddress.ip_address(socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0][4][0])
+    except (OSError, ValueError, UnicodeError):
+        return False
+    mapped = getattr(address, "ipv4_mapped", None)
+    return bool(address.is_loopback or (mapped is not None and mapped.is_loopback))
 
 
 def _not_bindable(host: str) -> str:
@@ -144,7 +163,7 @@ def view_verb(args: argparse.Namespace) -> int:
     if log.q.shape[1] != robot.robot.model.nq:
         raise InvalidInput(f"{args.log}: its q has {log.q.shape[1]} columns, but {log.robot}'s configuration has "
                            f"{robot.robot.model.nq}: not a log of that robot")
-    if host not in LOOPBACK:
+    if not is_loopback(host):
         print(f"biped-pin: warning: serving on {host}, not on this machine's loopback: anyone who can reach "
               f"{host} sees this playback", file=sys.stderr)
     with serve(robot, log, host=host) as backend:
@@ -152,11 +171,9 @@ def view_verb(args: argparse.Namespace) -> int:
         ends = not log.walks and log.time[-1] <= log.verdict_time + 1e-9
         print(f"verdict: {log.verdict_line()}" + (" (the log, and the playback, end there)" if ends else ""), flush=True)
         try:
-            if args.seconds is not None:
-                time.sleep(args.seconds)
-            else:
-                while True:
-                    time.sleep(3600)
+            end = None if args.seconds is None else time.monotonic() + args.seconds
+            while end is None or time.monotonic() < end:  # in chunks: time.sleep overflows past 2^63 ns
+                time.sleep(3600.0 if end is None else min(3600.0, max(end - time.monotonic(), 0.0)))
         except Terminated:
             raise  # SIGTERM: the server is stopped on the way out, exit 143
         except KeyboardInterrupt:
@@ -197,4 +214,4 @@ def _footsteps(args, robot):
         usage(f"argument --to: {to!r}: {exc}")
 
 
-__all__ = ["summary_line", "view_verb", "walk_verb"]
+__all__ = ["is_loopback", "summary_line", "view_verb", "walk_verb"]

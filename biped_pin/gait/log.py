@@ -17,6 +17,9 @@ Array = NDArray[np.float64]
 
 _TEXT = ("robot", "controller", "plant", "verdict", "verdict_detail")
 PER_WALK = (*_TEXT, "landmark_names", "transitions", "verdict_time")
+SIGNALS = ("time", "q", "qd", "qdd", "q_ref", "tau", "voltage", "current", "zmp", "com", "landmarks",
+           "sole_placement", "base_placement", "ground_force", "sole_force")
+"""The logged signals, float arrays with one row per sample."""
 """The log's fields that are not one row per sample."""
 
 
@@ -116,11 +119,10 @@ class WalkLog:
         n = np.shape(self.time)[0] if np.ndim(self.time) == 1 else -1
         if n < 1:
             raise InvalidInput(f"time has shape {np.shape(self.time)}, expected (N,) with N >= 1")
-        for name in ("time", "q", "qd", "qdd", "q_ref", "tau", "voltage", "current", "zmp", "com", "landmarks",
-                     "sole_placement", "base_placement", "ground_force", "sole_force"):
+        for name in SIGNALS:
             v = getattr(self, name)
-            if not (isinstance(v, np.ndarray) and np.issubdtype(v.dtype, np.number)):
-                raise InvalidInput(f"{name} is {type(v).__name__} of {getattr(v, 'dtype', '?')}, expected numbers")
+            if not (isinstance(v, np.ndarray) and np.issubdtype(v.dtype, np.number)) or np.iscomplexobj(v):
+                raise InvalidInput(f"{name} is {type(v).__name__} of {getattr(v, 'dtype', '?')}, expected real numbers")
         if not (np.isfinite(self.time).all() and (np.diff(self.time) > 0).all()):
             raise InvalidInput("time is not finite and strictly increasing")
         if self.q.ndim != 2 or self.q_ref.shape != self.q.shape or self.tau.ndim != 2:
@@ -238,8 +240,14 @@ class WalkLog:
                 missing or arrays of inconsistent lengths).
         """
         try:
+            with open(path, "rb") as fh:
+                if fh.read(4) != b"PK\x03\x04":
+                    raise InvalidInput(f"{path}: not a walk log (not a .npz archive)")
             with np.load(path, allow_pickle=False) as z:
                 kw = {f.name: z[f.name] for f in fields(cls)}
+            for k in SIGNALS:  # whole numbers are numbers: the walk's signals are floats
+                if kw[k].dtype.kind in "iu":
+                    kw[k] = kw[k].astype(np.float64)
         except (OSError, KeyError, ValueError, EOFError) as exc:
             raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
         except Exception as exc:  # zipfile.BadZipFile and other archive errors

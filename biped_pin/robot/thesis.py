@@ -104,6 +104,9 @@ def _check_structure(model: pin.Model, source: str) -> None:
             raise ModelLoadError(f"{source}: has no frame {frame!r}")
 
 
+MAX_LINK_MASS = 1e6
+"""[kg] the heaviest link a URDF may give (a 1000 t link is a typo, not a biped)."""
+
 MAX_URDF_BYTES = 10_000_000
 """The largest URDF file read [bytes] (the thesis robot's is 6 kB)."""
 
@@ -133,9 +136,17 @@ def check_urdf_numbers(text: str, source: str) -> None:
                             v = float(el.get(key, "0"))
                         except ValueError:
                             v = math.nan
-                        if not math.isfinite(v) or (tag == "mass" and v <= 0):
+                        if not math.isfinite(v) or (tag == "mass" and not 0 < v <= MAX_LINK_MASS):
                             raise ModelLoadError(f"{source}: link {name!r} has {tag} {key} = {el.get(key)!r}, "
-                                                 f"expected a finite number{' > 0 [kg]' if tag == 'mass' else ''}")
+                                                 "expected a finite number"
+                                                 f"{f' > 0 and at most {MAX_LINK_MASS:g} [kg]' if tag == 'mass' else ''}")
+                for el in inertial.iter("inertia"):  # each link's own tensor: fixed links merge into others
+                    I = np.array([[float(el.get(a, "0")) for a in row] for row in
+                                  (("ixx", "ixy", "ixz"), ("ixy", "iyy", "iyz"), ("ixz", "iyz", "izz"))])
+                    if np.linalg.eigvalsh(I).min() < -1e-12 * max(1.0, np.abs(I).max()):
+                        raise ModelLoadError(f"{source}: link {name!r} has an inertia tensor that is not positive "
+                                             f"semi-definite (eigenvalues {np.round(np.linalg.eigvalsh(I), 6).tolist()} "
+                                             "kg m^2)")
     for el in root.iter("origin"):
         for key in ("xyz", "rpy"):
             try:

@@ -37,6 +37,8 @@ def load_space(path: str | os.PathLike[str]) -> tuple[Any, dict[str, Any]]:
         raise InvalidParameter(f"space file {str(p)!r} is not UTF-8 text, expected a TOML file") from None
     except OSError as exc:  # a folder, no permission, a device
         raise InvalidParameter(f"space file {str(p)!r} cannot be read ({exc.strerror or exc})") from None
+    except RecursionError:
+        raise InvalidParameter(f"space file {str(p)!r} nests its values too deeply, expected a [grid] of lists") from None
     except tomllib.TOMLDecodeError as exc:
         raise InvalidParameter(f"space file {str(p)!r} is not valid TOML ({exc})") from None
     unknown = set(data) - {"grid", "sample", "fixed"}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,43 @@ CODE_KEY = "_code"
 """The key of a stored row's :func:`code_version` in a resume file (not a table column)."""
 
 
+def trusted(row: dict[str, Any], sample: dict[str, Any]) -> bool:
+    """Whether a stored row is this sample's: its parameters are the sample's (as a row
+    stores them: sequences as JSON text) and each metric has its type (``completed`` a
+    bool, ``verdict`` and ``reason`` text, the others numbers or missing).
+    """
+    for k, v in sample.items():
+        if row.get(k, object()) != (json.dumps(v) if isinstance(v, (list, tuple)) else v):
+            return False
+    for m in METRICS:
+        v = row.get(m)
+        if m == "completed":
+            ok = isinstance(v, bool)
+        elif m in ("verdict", "reason"):
+            ok = v is None or isinstance(v, str) or (isinstance(v, float) and math.isnan(v))
+        else:
+            ok = v is None or (isinstance(v, (int, float)) and not isinstance(v, bool))
+        if not ok:
+            return False
+    return True
+
+
+def foreign_rows(path: Path, ids: set[str]) -> int:
+    """How many lines of a resume file are rows of samples not in ``ids`` (another space's)."""
+    n = 0
+    if not path.exists():
+        return n
+    with open(path, encoding="utf-8", errors="replace") as fh:
+        for line in fh:
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(r, dict) and isinstance(r.get("sample_id"), str) and r["sample_id"] not in ids:
+                n += 1
+    return n
+
+
 def code_version() -> str:
     """A digest of biped-pin's own Python sources: a resume file's row is reused only by
     the code that computed it (a sweep resumed after an upgrade or an edit recomputes).
@@ -61,4 +99,4 @@ def stored_line(row: dict[str, Any]) -> str:
     return json.dumps({**row, CODE_KEY: code_version()}, default=float) + "\n"
 
 
-__all__ = ["CODE_KEY", "code_version", "read_store", "stored_line"]
+__all__ = ["CODE_KEY", "code_version", "foreign_rows", "read_store", "stored_line", "trusted"]

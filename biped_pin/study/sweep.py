@@ -30,7 +30,7 @@ import numpy as np
 
 from biped_pin.errors import BipedError, InvalidParameter
 from biped_pin.study.metrics import METRICS, walk_metrics
-from biped_pin.study.store import read_store, stored_line
+from biped_pin.study.store import read_store, stored_line, trusted
 
 GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift")
 PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "length", "foot_inertia": "foot_inertia"}
@@ -302,6 +302,8 @@ def sweep(
     ids = [sample_id(s) for s in samples]
     path = Path(store) if store is not None else None
     done = read_store(path) if path is not None else {}
+    by_id = dict(zip(ids, samples))
+    done = {k: r for k, r in done.items() if k in by_id and trusted(r, by_id[k])}  # anything else runs again
     todo = [(i, s) for i, s in zip(ids, samples) if i not in done]
     total = len(samples)
 

@@ -26,9 +26,17 @@ __all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_rep
 DEFAULT_FPS = 30.0  # [1/s] replay frame rate
 
 
-def _check(robot, log: WalkLog) -> None:
+MAX_FRAMES = 100_000
+"""The most frames a replay draws (55 min at 30 frames/s; a 200-step thesis walk is 14,500)."""
+
+
+def _check(robot, log: WalkLog, fps: float = DEFAULT_FPS) -> None:
     if log.robot != robot.name:
         raise ViewerError(f"the log is of robot {log.robot!r}, not {robot.name!r}")
+    frames = (log.time[-1] - log.time[0]) * fps
+    if not frames <= MAX_FRAMES:
+        raise ViewerError(f"the log lasts {log.time[-1] - log.time[0]:.3g} s: {frames:.3g} frames at {fps:g} "
+                          f"frames/s, more than a replay's {MAX_FRAMES}")
 
 
 def displayable(log: WalkLog) -> WalkLog:
@@ -36,7 +44,8 @@ def displayable(log: WalkLog) -> WalkLog:
     finite pose (a non-finite state cannot be drawn); the failure marker says when.
     """
     ok = np.asarray(np.isfinite(log.q).all(axis=1) & np.isfinite(log.landmarks).all(axis=(1, 2))
-                    & np.isfinite(log.zmp).all(axis=1), dtype=bool)
+                    & np.isfinite(log.zmp).all(axis=1)
+                    & np.isfinite(log.base_placement.reshape(log.time.size, -1)).all(axis=1), dtype=bool)
     if ok.all():
         return log
     if not ok[0]:
@@ -64,7 +73,7 @@ def _draw(backend, robot, log: WalkLog, fps: float) -> None:
 
 def export_replay(robot, log: WalkLog, path: str | os.PathLike[str], fps: float = DEFAULT_FPS) -> Path:
     """Write a self-contained HTML replay of ``log`` (play/pause, time slider), whole or not at all."""
-    _check(robot, log)
+    _check(robot, log, fps)
     with MeshcatBackend() as backend:
         _draw(backend, robot, log, fps)
         html = backend.static_html()
@@ -94,7 +103,7 @@ def serve(robot, log: WalkLog, fps: float = DEFAULT_FPS, host: str = "127.0.0.1"
     (127.0.0.1: this machine); returns the backend (its ``url``; call ``close()``
     or use it in a ``with`` block).
     """
-    _check(robot, log)
+    _check(robot, log, fps)
     backend = MeshcatBackend(host)
     try:
         _draw(backend, robot, log, fps)

@@ -32,7 +32,7 @@ def main(argv: list[str] | None = None) -> int:
     listen = tornado.web.Application.listen
     tornado.web.Application.listen = functools.partialmethod(listen, address=args.host)  # type: ignore[method-assign,assignment]
     bridge = ZMQWebSocketBridge(host="127.0.0.1")  # the ZMQ socket is for this machine's clients only
-    bridge.web_url = bridge.web_url.replace("127.0.0.1", args.host)
+    bridge.web_url = bridge.web_url.replace("127.0.0.1", f"[{args.host}]" if ":" in args.host else args.host)
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
