@@ -483,6 +483,24 @@ def test_a_full_disk_names_the_output_it_could_not_write(tmp_path, monkeypatch, 
     assert not out.exists()
 
 
+def test_a_full_disk_names_the_output_not_the_staging_folder(tmp_path, monkeypatch, capsys):
+    """A writer that names the file it failed on names a staged path that is gone when
+    the one line is printed: the line names the output it would have become."""
+    import errno
+
+    import biped_pin.viewer
+    from biped_pin.cli import main
+
+    def full(robot, log, path, *args, **kwargs):
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+
+    monkeypatch.setattr(biped_pin.viewer, "export_replay", full)
+    out = tmp_path / "o"
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"biped-pin: error: {os.strerror(errno.ENOSPC)}: {out / 'replay.html'}"], err
+
+
 def test_a_killed_runs_leftovers_are_cleared_and_a_second_run_at_once_is_refused(tmp_path):
     """A staging folder and a lock left by a run killed with kill -9 (a pid that no longer
     exists) are removed by the next run; a run that finds a live run writing into the same

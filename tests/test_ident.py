@@ -163,7 +163,7 @@ def test_identification_rejects_what_it_cannot_use(robot, ct_walk):
     with pytest.raises(InvalidInput, match="thesis robot"):
         identify(dataclasses.replace(ct_walk, robot="talos_legs"))
     no_motors = dataclasses.replace(ct_walk, current=np.full_like(ct_walk.current, np.nan))
-    with pytest.raises(InvalidInput, match="no finite currents"):
+    with pytest.raises(InvalidInput, match="that are not finite at"):
         identify(no_motors)
 
 
@@ -233,7 +233,7 @@ def test_the_cli_identifies_from_a_log_and_writes_the_table_and_figure(robot, ct
 
 
 @pytest.mark.parametrize("change, code, words", [
-    ("a NaN voltage", 1, "no finite currents, voltages"),
+    ("a NaN voltage", 1, "voltages or joint angles that are not finite at"),
     ("q x 1e300", 1, "not a motion of the robot"),
     ("--seed -1", 2, "argument --seed"),
     ("--noise 1e308,1e308", 2, "argument --noise"),

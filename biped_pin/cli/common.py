@@ -314,8 +314,12 @@ class Staging:
             self.written = self.commit()
         else:
             self.abort()
-            if isinstance(exc, OSError) and not exc.filename:  # a full disk names no file: name the folder
-                exc.filename = str(self.out)
+            if isinstance(exc, OSError):  # name the output, not the staging folder it no longer has
+                staged = str(exc.filename) if exc.filename else ""
+                if not staged:
+                    exc.filename = str(self.out)  # a full disk names no file: name the folder
+                elif staged.startswith(str(self.dir)):
+                    exc.filename = str(self.out / Path(staged).relative_to(self.dir))
 
 
 OPEN_STAGINGS: set[Staging] = set()

@@ -138,9 +138,12 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
     for log in logs:
         if log.robot != "thesis":
             raise InvalidInput(f"a {log.robot!r} walk log: identification is for the thesis robot's logs")
-        if not (np.all(np.isfinite(log.current)) and np.all(np.isfinite(log.q)) and np.all(np.isfinite(log.voltage))):
-            raise InvalidInput(f"the {log.plant} log has no finite currents, voltages or joint angles (a diverged "
-                               "walk, or a plant without motors) to identify from")
+        bad = ~(np.isfinite(log.current).all(axis=1) & np.isfinite(log.q).all(axis=1)
+                & np.isfinite(log.voltage).all(axis=1))
+        if bad.any():
+            raise InvalidInput(f"the {log.plant} log has currents, voltages or joint angles that are not finite at "
+                               f"{int(bad.sum())} of its {bad.size} samples (a diverged walk, or a plant without "
+                               "motors): nothing to identify from there")
         if np.abs(log.q).max() > MAX_ANGLE:
             raise InvalidInput(f"the log's joint angles reach {np.abs(log.q).max():.3g} rad, more than {MAX_ANGLE} rad: "
                                "not a motion of the robot")
