@@ -3,7 +3,8 @@
 Exit codes: 0 success (a walk: its verdict is ``walks``), 1 a run failed on its
 own terms (a typed biped-pin error, or a walk whose verdict is not ``walks``:
 its log is still written), 2 bad usage or a bad value (one line on stderr naming the argument),
-130 interrupted (SIGINT), 143 terminated (SIGTERM); neither leaves output files.
+130 interrupted (SIGINT), 143 terminated (SIGTERM), 129 and 131 (SIGHUP, SIGQUIT); none leaves
+output files.
 """
 
 from __future__ import annotations
