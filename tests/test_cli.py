@@ -648,13 +648,28 @@ def test_identify_refuses_an_out_that_would_overwrite_its_input(tmp_path):
     before = (target / "identification.csv").read_bytes()
     r = run("identify", str(target / "identification.csv"), "--out", str(target))
     assert r.returncode == 2 and "would overwrite" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    (tmp_path / "link.npz").symlink_to(target / "identification.csv")  # the same input through a link
+    r = run("identify", str(tmp_path / "link.npz"), "--out", str(target))
+    assert r.returncode == 2 and "would overwrite" in r.stderr, r.stderr
     assert (target / "identification.csv").read_bytes() == before
+
+
+def test_identify_refuses_a_log_that_does_not_move(tmp_path):
+    """A log whose joints never move (here q stored as whole numbers, all 0) was a
+    LinAlgError traceback: its regressor is singular."""
+    fields = _good_log(tmp_path)
+    fields["q"] = np.zeros_like(fields["q"], dtype=np.int64)
+    np.savez(tmp_path / "still.npz", **fields)
+    r = run("identify", str(tmp_path / "still.npz"), "--out", str(tmp_path / "i"))
+    assert r.returncode == 1 and "does not determine" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "i").exists()
 
 
 @pytest.mark.parametrize("edit, words", [
     (lambda t: t.replace('ixx="0.002"', 'ixx="-1"', 1), "not positive semi-definite"),
     (lambda t: t.replace('ixy="0"', 'ixy="100"', 1), "not positive semi-definite"),
     (lambda t: t.replace('<mass value="0.25"/>', '<mass value="1e308"/>', 1), "at most 1e+06"),
+    (lambda t: t.replace('ixx="0.002"', 'ixx="1e308"', 1), "of at most 1e+06 [kg m^2]"),
 ])
 def test_summary_refuses_a_urdf_no_body_could_have(tmp_path, edit, words):
     assert run("urdf", str(tmp_path / "a.urdf")).returncode == 0

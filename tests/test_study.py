@@ -479,10 +479,11 @@ def test_a_stored_row_is_used_only_if_it_is_that_samples(tmp_path):
     rows = first.to_dict("records")
     forged = dict(rows[0], stride=0.99)  # the right sample id, another stride
     typed = dict(rows[1], completed="yes")
+    extra = dict(rows[1], omega=999.0)  # a parameter the space does not set
     store = tmp_path / "r.jsonl"
-    store.write_text(stored_line(forged) + stored_line(typed))
+    store.write_text(stored_line(forged) + stored_line(typed) + stored_line(extra))
     again = sweep(space, executor="serial", progress=False, fixed=fixed, store=store)
-    assert again.attrs["computed"] == 2
+    assert again.attrs["computed"] == 2 and "omega" not in again.columns
     assert sorted(again["stride"]) == [0.2, 0.3] and again["completed"].map(type).eq(bool).all()
 
 

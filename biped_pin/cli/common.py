@@ -200,8 +200,8 @@ def refuse_overwriting_inputs(out: Path, verb: str, names: set[str], inputs: lis
     listed = out / MANIFEST.format(verb=verb)
     owned = names | (set(listed.read_text(encoding="utf-8").split()) if listed.is_file() else set())
     for path in inputs:
-        p = Path(path)
-        if p.name in owned and p.resolve().parent == out.resolve():
+        p = Path(path).resolve()  # through a symbolic link too: the file it names is the input
+        if p.name in owned and p.parent == out.resolve():
             usage(f"argument {flag}: {path!r} holds this run's input, which {verb} would overwrite or remove there "
                   f"(its outputs: {sorted(names)}); choose another --out")
 

@@ -255,6 +255,11 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         true_full = parameters(model)
     y = _measured(data, bank, electrical)
     Wb = base.columns(W)
+    sv = np.linalg.svd(Wb, compute_uv=False)
+    if not (np.all(np.isfinite(sv)) and sv[-1] > 1e-12 * sv[0]):
+        raise InvalidInput(f"the logs' motion does not determine the {Wb.shape[1]} base parameters (its regressor is "
+                           f"singular: {int((sv > 1e-12 * sv[0]).sum())} of them at most); a log that barely moves "
+                           "identifies nothing")
     if estimator == "iv":
         # Instruments: the base regressor of the reference motion, which the controller
         # knows without noise and which moves with the true motion: (Z^T W) theta = Z^T y.

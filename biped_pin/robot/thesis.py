@@ -136,10 +136,12 @@ def check_urdf_numbers(text: str, source: str) -> None:
                             v = float(el.get(key, "0"))
                         except ValueError:
                             v = math.nan
-                        if not math.isfinite(v) or (tag == "mass" and not 0 < v <= MAX_LINK_MASS):
+                        if not math.isfinite(v) or (tag == "mass" and not 0 < v <= MAX_LINK_MASS) \
+                                or (tag == "inertia" and abs(v) > MAX_LINK_MASS):
                             raise ModelLoadError(f"{source}: link {name!r} has {tag} {key} = {el.get(key)!r}, "
                                                  "expected a finite number"
-                                                 f"{f' > 0 and at most {MAX_LINK_MASS:g} [kg]' if tag == 'mass' else ''}")
+                                                 f"{f' > 0 and at most {MAX_LINK_MASS:g} [kg]' if tag == 'mass' else ''}"
+                                                 f"{f' of at most {MAX_LINK_MASS:g} [kg m^2]' if tag == 'inertia' else ''}")
                 for el in inertial.iter("inertia"):  # each link's own tensor: fixed links merge into others
                     I = np.array([[float(el.get(a, "0")) for a in row] for row in
                                   (("ixx", "ixy", "ixz"), ("ixy", "iyy", "iyz"), ("ixz", "iyz", "izz"))])

@@ -44,6 +44,8 @@ def trusted(row: dict[str, Any], sample: dict[str, Any]) -> bool:
     stores them: sequences as JSON text) and each metric has its type (``completed`` a
     bool, ``verdict`` and ``reason`` text, the others numbers or missing).
     """
+    if set(row) - set(sample) - set(METRICS) - {"sample_id"}:
+        return False  # a parameter the sample does not set
     for k, v in sample.items():
         if row.get(k, object()) != (json.dumps(v) if isinstance(v, (list, tuple)) else v):
             return False
