@@ -352,12 +352,14 @@ def test_view_refuses_an_empty_host_warns_off_loopback_and_never_reads_a_logs_ro
     (["--distance", "1e9"], "--distance"),
     (["--robot", "g1", "--planner", "mpc", "--to", "1e9,0,0"], "--to"),
     (["--robot", "g1", "--planner", "mpc", "--to", "nan,0,0"], "--to"),
+    (["--robot", "g1", "--planner", "mpc", "--to", "1e300,0,0"], "--to"),
 ])
 def test_unbounded_walks_are_refused_before_any_work(tmp_path, args, flag):
     """A distance or a target converted to steps is held to --max-steps before anything is
     built for it (no state machine or footsteps of billions of steps): exit 2, one line."""
     out = run("walk", *args, "--out", str(tmp_path / "o"), timeout=60)
     assert out.returncode == 2 and flag in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    assert len(out.stderr) < 300, out.stderr  # 1e300 m was a 300-digit step count
     assert not (tmp_path / "o").exists()
 
 
@@ -612,8 +614,8 @@ def _good_log(tmp_path):
 @pytest.mark.parametrize("change, words", [
     (lambda f: f.update(base_placement=np.full_like(f["base_placement"], np.nan)), "not finite"),
     (lambda f: f.update(q=f["q"] + 0j), "expected real numbers"),
-    (lambda f: f.update(time=f["time"] * 1e5), "more than a replay's 100000"),
-    (lambda f: f.update(time=f["time"] * 1e12), "more than a replay's 100000"),
+    (lambda f: f.update(time=f["time"] * 1e5), "more than a replay's 30000"),
+    (lambda f: f.update(time=f["time"] * 1e12), "more than a replay's 30000"),
 ])
 def test_view_refuses_logs_it_cannot_draw_in_one_line(tmp_path, change, words):
     """A NaN pose was a LinAlgError, complex q a Pinocchio ArgumentError, a log stretched

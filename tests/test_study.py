@@ -458,6 +458,7 @@ def _sweep(tmp_path, *args, timeout=300):
      "both are 'stride'"),
     ('[grid]\nstride = [0.2, 0.3]\n[fixed]\nn_steps = 1\n', ["--plot", "energy_J", "--x", "omega", "--y", "stride"],
      "'omega' is not set by"),
+    ('[grid]\nstride = [0.2, 0.3]\n[fixed]\nn_steps = 1\n', ["--x", "stride", "--y", "n_steps"], "--plot METRIC"),
 ])
 def test_a_space_or_plot_that_cannot_work_is_refused_before_any_walk(tmp_path, text, extra, words):
     """A deeply nested TOML was a RecursionError of 3000 lines; --x equal to --y, or a

@@ -25,6 +25,8 @@ def sweep_verb(args: argparse.Namespace) -> int:
     out = output_file(args.out, "--out")
     if out.suffix not in (".parquet", ".csv"):
         usage(f"argument --out: {args.out!r} must end in .parquet or .csv")
+    if (args.x or args.y) and not args.plot:
+        usage("arguments --x/--y: they choose the axes of --plot METRIC, which is not given")
     if args.plot:  # every option is checked before any work
         numeric = [m for m in METRICS if m not in ("completed", "verdict", "reason")]
         if args.plot not in numeric:

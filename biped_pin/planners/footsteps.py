@@ -92,7 +92,7 @@ def to_target(right: Footstep, left: Footstep, x: float, y: float, yaw: float, m
     dist, turn = math.hypot(x - mx, y - my), yaw - myaw
     n = max(1, math.ceil(dist / max_length), math.ceil(abs(turn) / max_yaw))
     if max_steps is not None and 2 * n - 1 > max_steps:
-        raise InvalidParameter(f"the target takes {2 * n - 1} steps, more than max_steps = {max_steps}")
+        raise InvalidParameter(f"the target takes {2 * n - 1:.3g} steps, more than max_steps = {max_steps}")
     out, side = [], "left" if turn >= 0 else "right"
     for k in range(1, 2 * n + 1):
         s = min(1.0, math.ceil(k / 2) / n)

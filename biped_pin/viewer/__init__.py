@@ -26,8 +26,9 @@ __all__ = ["Frames", "MeshcatBackend", "NullBackend", "ViewerError", "export_rep
 DEFAULT_FPS = 30.0  # [1/s] replay frame rate
 
 
-MAX_FRAMES = 100_000
-"""The most frames a replay draws (55 min at 30 frames/s; a 200-step thesis walk is 14,500)."""
+MAX_FRAMES = 30_000
+"""The most frames a replay draws (about 17 min at 30 frames/s; a 200-step thesis walk is
+14,500, Talos's 24,000; 96,000 took two minutes to load)."""
 
 
 def _check(robot, log: WalkLog, fps: float = DEFAULT_FPS) -> None:
