@@ -437,7 +437,6 @@ def test_a_signal_before_the_staging_block_leaves_nothing(tmp_path, monkeypatch,
     made), twice: exit 143, one line, and neither the staging folder nor the lock is left
     (CI caught a double SIGTERM leaving both while saying 'no partial output was left')."""
     import biped_pin.cli.common as common
-    import biped_pin.cli.walk as walk_module
     from biped_pin.cli import main
 
     def terminate_twice() -> None:
@@ -445,13 +444,13 @@ def test_a_signal_before_the_staging_block_leaves_nothing(tmp_path, monkeypatch,
         os.kill(os.getpid(), signal.SIGTERM)
 
     if where == "after the staging is made":
-        real = walk_module.first_signal_only
+        real_enter = common.Staging.__enter__
 
-        def first_signal_only():
+        def enter(self):  # the signal comes as the with block is entered, before its body
             terminate_twice()
-            return real()
+            return real_enter(self)
 
-        monkeypatch.setattr(walk_module, "first_signal_only", first_signal_only)
+        monkeypatch.setattr(common.Staging, "__enter__", enter)
     else:
         real_take = common.Staging._take_lock
 

@@ -107,8 +107,9 @@ def output_file(path: str, flag: str) -> Path:
     return p
 
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
-"""The signals held while a run's outputs move into place (delivered right after)."""
+STOPPING = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+"""The signals that stop a run (Ctrl-C, kill, a closed terminal, Ctrl-\\); held while a
+run's outputs move into place (delivered right after)."""
 
 LOCK = ".biped-pin.lock"
 """The file a run holds in its output folder while it writes there (its pid inside)."""
@@ -116,7 +117,7 @@ LOCK = ".biped-pin.lock"
 
 @contextlib.contextmanager
 def signals_held():
-    """Hold :data:`SIGNALS` for the block (a commit or an abort is all or nothing): one
+    """Hold :data:`STOPPING` for the block (a commit or an abort is all or nothing): one
     that comes meanwhile is recorded and delivered, to the handler it would have met,
     when the block ends. Python runs signal handlers in the main thread whatever thread
     the signal reaches, so the handlers are swapped (a no-op off the main thread).
@@ -127,7 +128,7 @@ def signals_held():
         yield
         return
     pending: list[int] = []
-    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in SIGNALS}
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in STOPPING}
     try:
         yield
     finally:
@@ -148,38 +149,24 @@ def signals_handled(handler, signals: tuple[int, ...] = (signal.SIGINT, signal.S
             signal.signal(s, h)
 
 
-STOPPING = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
-"""The signals that stop a run: Ctrl-C, kill, a closed terminal, Ctrl-\\."""
-
-
-class _FirstSignal:
-    """Whether a SIGINT or SIGTERM has come during the outermost :func:`first_signal_only`."""
-
-    depth = 0
-    fired = False
-
-
 @contextlib.contextmanager
 def first_signal_only():
-    """For the block: the first SIGINT or SIGTERM interrupts it (KeyboardInterrupt or
-    Terminated), and any after it is ignored, so that a repeated Ctrl-C cannot break
-    the shutdown that the first one started. Nested blocks share the outermost one's
-    first signal: an inner block restoring its handlers does not re-arm them.
+    """For the block: the first :data:`STOPPING` signal interrupts it (KeyboardInterrupt
+    for SIGINT, else Terminated), and any after it is ignored, so that a repeated Ctrl-C
+    cannot break the shutdown that the first one started. A block inside it that installs
+    handlers of its own and restores these gives back the same, already fired, handler.
     """
+    fired = False
+
     def once(signum: int, frame: object) -> None:
-        if _FirstSignal.fired:
+        nonlocal fired
+        if fired:
             return
-        _FirstSignal.fired = True
+        fired = True
         raise KeyboardInterrupt if signum == signal.SIGINT else Terminated(signum)
 
-    if _FirstSignal.depth == 0:
-        _FirstSignal.fired = False
-    _FirstSignal.depth += 1
-    try:
-        with signals_handled(once, STOPPING):
-            yield
-    finally:
-        _FirstSignal.depth -= 1
+    with signals_handled(once, STOPPING):
+        yield
 
 
 def _alive(pid: int) -> bool:
@@ -356,7 +343,7 @@ def report(written: list[Path], replay: Path | None = None) -> None:
         print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
-__all__ = ["LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "SIGNALS", "STOPPING", "Parser", "Staging", "Terminated",
+__all__ = ["LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "STOPPING", "Parser", "Staging", "Terminated",
            "abort_open_stagings", "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder",
            "positive_float", "positive_int", "progress_bar", "refuse_overwriting_inputs", "release_lock", "report",
            "signals_handled", "signals_held", "take_lock", "usage"]

@@ -6,10 +6,7 @@ import argparse
 import sys
 import time
 
-from biped_pin.cli.common import Staging, Terminated, first_signal_only, output_folder, progress_bar, report, usage
-
-"""Addresses that serve this machine only."""
-
+from biped_pin.cli.common import Staging, Terminated, output_folder, progress_bar, report, usage
 
 
 def walk_verb(args: argparse.Namespace) -> int:
@@ -78,7 +75,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")
-    with first_signal_only(), stage as folder:  # a second Ctrl-C cannot cut the clean-up the first started
+    with stage as folder:  # main takes the first signal only: a second cannot cut the clean-up the first started
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
                    planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps)

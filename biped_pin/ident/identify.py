@@ -273,7 +273,7 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
     res = y - Wb @ est
     dof = max(Wb.shape[0] - Wb.shape[1], 1)
     sigma2 = float(res @ res) / dof
-    cond = float(np.linalg.cond(Wb))
+    cond = float(sv[0] / sv[-1])  # the 2-norm condition number, from the singular values above
     if estimator == "iv":
         ZWi = np.linalg.inv(ZW)
         cov = sigma2 * ZWi @ (Z.T @ Z) @ ZWi.T
