@@ -65,6 +65,7 @@ _EXPORTS: dict[str, str] = {
     "Identification": "biped_pin.ident.identify",
     "base_parameters": "biped_pin.ident.base",
     "exciting_log": "biped_pin.ident.excitation",
+    "optimise_excitation": "biped_pin.ident.optimal_excitation",
     # walks and studies
     "plan": "biped_pin.gait.engine",
     "expand": "biped_pin.study.sweep",

@@ -145,9 +145,10 @@ def test_a_physical_estimate_is_called_physical_and_an_impossible_one_is_not(rob
 
     b = base_parameters(robot.model)
     est = b.of(bad)  # what a noise-free fit of that robot's torques returns
-    _, ok = consistent_fit(robot.model, b, est, np.diag((1e-3 * np.abs(est) + 1e-6) ** 2))
+    std = 1e-3 * np.abs(est) + 1e-6
+    _, ok = consistent_fit(robot.model, b, est, std, 2 * std)
     assert ok is False
-    _, ok = consistent_fit(robot.model, b, b.of(th), np.diag((1e-3 * np.abs(est) + 1e-6) ** 2))
+    _, ok = consistent_fit(robot.model, b, b.of(th), std, 2 * std)
     assert ok is True
 
 
@@ -180,6 +181,7 @@ def test_joint_noise_error_falls_with_the_samples_under_instrumental_variables(s
     falls with the samples under IV, slope about -1/2 over 1 to 8 records; under least
     squares it does not fall: noise in the regressor biases it (errors in variables)."""
     clean = identify(stand_log)
+    clean1 = identify(stand_log, segments=1)  # one segment per record: the records' count alone varies
     good = np.abs(clean.true) > 1e-3
     ls_clean = identify(stand_log, estimator="ls").estimate
 
@@ -187,7 +189,8 @@ def test_joint_noise_error_falls_with_the_samples_under_instrumental_variables(s
         return np.median(np.abs(idn.estimate - reference)[good] / np.abs(clean.true[good]))
 
     ns = [1, 2, 4, 8]
-    iv = [np.mean([share(identify([stand_log] * n, noise=(1e-4, 0.0), seed=s), clean.estimate) for s in range(1, 5)])
+    iv = [np.mean([share(identify([stand_log] * n, noise=(1e-4, 0.0), seed=s, segments=1), clean1.estimate)
+                   for s in range(1, 5)])
           for n in ns]
     ls = [np.mean([share(identify([stand_log] * n, noise=(1e-4, 0.0), seed=s, estimator="ls"), ls_clean)
                    for s in (1, 2)]) for n in (1, 8)]
@@ -207,7 +210,7 @@ def test_an_exciting_motion_conditions_the_regressor_and_predicts_another_walk(r
     other = walk(robot, 1, controller="pdg", criteria=SAGITTAL)
     rms = {}
     for key, logs in (("walk", [w]), ("both", [w, stand_log])):
-        p, m = identify(logs).predict(other)
+        p, m, _ = identify(logs).predict(other)
         rms[key] = float(np.sqrt(np.mean((p - m) ** 2)) / np.sqrt(np.mean(m**2)))  # relative to the torques
     assert rms["both"] < 0.02 and rms["both"] < 0.2 * rms["walk"], rms
 
@@ -221,12 +224,15 @@ def test_the_cli_identifies_from_a_log_and_writes_the_table_and_figure(robot, ct
     r = run_cli("identify", str(path), "--accel", "logged", "--physical", "--out", str(tmp_path / "idn"))
     assert r.returncode == 0, r.stderr
     assert "25 base parameters" in r.stdout and "the estimate is physical" in r.stdout
+    assert "the consistent fit moved the estimate by at most" in r.stdout
     with open(tmp_path / "idn" / "identification.csv", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
-    assert rows[0] == ["parameter", "estimate", "std_error", "true", "relative_error"]
+    assert rows[0] == ["parameter", "estimate", "interval95", "std_error", "determined", "sensitivity_Nm", "true",
+                       "relative_error"]
     assert len(rows) == 26
     a1 = next(r for r in rows if r[0] == "-A1")
     assert float(a1[1]) == pytest.approx(-0.25375, rel=1e-8)
+    assert a1[4] == "yes" and float(a1[5]) > 0  # a noise-free log determines A1
     assert (tmp_path / "idn" / "identification_torques.png").stat().st_size > 10_000
     bad = run_cli("identify", str(path), "--noise", "1e-4", "--out", str(tmp_path / "x"))
     assert bad.returncode == 2 and "--noise" in bad.stderr and not (tmp_path / "x").exists()
@@ -237,6 +243,7 @@ def test_the_cli_identifies_from_a_log_and_writes_the_table_and_figure(robot, ct
     ("q x 1e300", 1, "not a motion of the robot"),
     ("--seed -1", 2, "argument --seed"),
     ("--noise 1e308,1e308", 2, "argument --noise"),
+    ("--segments 0", 2, "argument --segments"),
     ("reversed time", 1, "strictly increasing"),
 ])
 def test_identify_refuses_bad_input_in_one_line(ct_walk, tmp_path, change, code, words):
@@ -270,30 +277,6 @@ def coverage_logs(robot):
     from biped_pin.ident.excitation import exciting_log
 
     return {"walk": walk(robot, 4, controller="ct", criteria=SAGITTAL), "stand": exciting_log(robot, 20.0)}
-
-
-def _z(log, noise, seeds):
-    z = []
-    for seed in range(seeds):
-        idn = identify(log, noise=noise, seed=seed)
-        z.append(np.abs(idn.estimate - idn.true) / idn.std_error)
-    return np.concatenate(z)
-
-
-@pytest.mark.parametrize("name, noise, within2, beyond3, median", [
-    ("walk", None, 0.12, 0.88, 7.4),
-    ("walk", (1e-4, 0.05), 1.00, 0.00, 0.02),
-    ("stand", None, 0.48, 0.40, 2.2),
-    ("stand", (1e-4, 0.05), 1.00, 0.00, 0.11),
-])
-def test_the_standard_errors_do_not_cover_the_truth(coverage_logs, name, noise, within2, beyond3, median):
-    """docs/identification.md's table: noise-free the standard errors are far too narrow
-    (the error is the differentiation's bias), with noise far too wide (coloured noise).
-    A calibrated error bar would have 95 % within 2 sigma and a median ratio of 0.67."""
-    z = _z(coverage_logs[name], noise, 8 if noise else 1)
-    assert z.size == 25 * (8 if noise else 1)
-    assert abs(np.mean(z < 2) - within2) < 0.03 and abs(np.mean(z > 3) - beyond3) < 0.03
-    assert abs(np.median(z) - median) <= 0.06 * median + 0.005
 
 
 def test_differentiated_accelerations_are_far_from_the_simulators(coverage_logs):

@@ -119,7 +119,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="rates: Savitzky-Golay of q (default, as a real robot's log) or the plant's own")
     p.add_argument("--noise", help="ANGLE_RAD,VOLTAGE_V: Gaussian noise added to q and V first (e.g. 1e-4,0.05)")
     p.add_argument("--seed", type=int, default=0, help="the noise's seed (default 0)")
-    p.add_argument("--physical", action="store_true", help="also fit a physically consistent robot")
+    p.add_argument("--physical", action="store_true",
+                   help="also fit a physically consistent robot and say how far it lies from the estimate")
+    p.add_argument("--segments", type=int, default=16,
+                   help="the jackknife's segments for the error bars (default 16; 1: no error bars)")
     p.add_argument("--out", default="out/identification", help="output folder (default out/identification)")
     p.set_defaults(func=identify_verb)
 

@@ -37,12 +37,15 @@ from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidInput, InvalidParameter
 from biped_pin.ident.base import BaseParameters, base_parameters, motor_columns
+from biped_pin.ident.jackknife import jackknife, normal_equations, segment_bounds, t_quantile
 from biped_pin.ident.regressor import parameters, stacked, thesis_groups
 from biped_pin.sim.motor import MotorBank
 
 Array = NDArray[np.float64]
 WINDOW = 31  # [samples] Savitzky-Golay window of the rates (31 ms at 1 kHz)
 POLYORDER = 4  # its polynomial order
+SEGMENTS = 16  # the jackknife's segments (biped_pin.ident.jackknife)
+DETERMINED = 0.1  # a parameter is determined when its 95 % interval is within this share of its estimate
 
 
 @dataclass(frozen=True)
@@ -52,13 +55,21 @@ class Identification:
     Attributes:
         names: Each base parameter: its thesis symbol where one matches, else its
             combination of Pinocchio's parameters.
-        estimate, std_error: Least-squares estimate and its standard error (units of each parameter).
+        estimate: The estimate (units of each parameter).
+        std_error: Its delete-one-segment jackknife standard error (:mod:`biped_pin.ident.jackknife`);
+            NaN when a segment alone determines a parameter.
+        interval: Half-width of its 95 % interval, Student's t with ``segments - 1`` degrees of
+            freedom times ``std_error``. It covers the noise and what of the differentiation's
+            bias varies along the log, not a bias common to every segment (docs/identification.md).
+        sensitivity: RMS joint torque [N m] a 1 % change of the parameter makes that no change
+            of the others can mimic (its column's distance from the others' span).
         true: The robot's table's value (NaN where unknown).
         physical: The estimate of the physically consistent fit (None unless asked).
-        is_physical: Whether a physical robot (positive masses, positive definite
-            pseudo-inertias) reproduces the unconstrained estimate's fit (None unless asked).
-        samples: Samples used. condition: condition number of the stacked base
-            regressor (parameters in SI units). residual_rms: of the torque fit [N m].
+        is_physical: Whether that physical robot lies within the 95 % interval of every estimate
+            (None unless asked).
+        physical_move: |physical - estimate| / std_error per parameter (None unless asked).
+        samples: Samples used. segments: the jackknife's segments. condition: condition number
+            of the stacked base regressor (parameters in SI units). residual_rms: of the torque fit [N m].
         electrical: ``{"Ra": ..., "Kb": ...}`` per joint [ohm, V s/rad] with ``motors=True``.
         base: The base-parameter map.
     """
@@ -66,10 +77,14 @@ class Identification:
     names: tuple[str, ...]
     estimate: Array
     std_error: Array
+    interval: Array
+    sensitivity: Array
     true: Array
     physical: Array | None
     is_physical: bool | None
+    physical_move: Array | None
     samples: int
+    segments: int
     condition: float
     residual_rms: float
     electrical: dict[str, Array] | None
@@ -82,18 +97,26 @@ class Identification:
         big = np.abs(self.true) > 1e-12
         return np.where(big, err / np.where(big, np.abs(self.true), 1.0), err)
 
-    def predict(self, log, acceleration: str = "differentiated", motors: MotorBank | None = None
-                ) -> tuple[Array, Array]:
-        """(predicted, measured) link torques [N m] (N, 7) of another walk log, from this estimate
-        (its rates as :func:`identify` takes them; ``motors``: the known motors, Table 4.1 by default).
+    @property
+    def determined(self) -> NDArray[np.bool_]:
+        """Whether the log determines each parameter: its 95 % interval within
+        :data:`DETERMINED` (10 %) of its estimate's magnitude.
         """
-        data = _samples([log], acceleration, None, 0, 1)
+        return np.asarray(self.interval <= DETERMINED * np.abs(self.estimate))
+
+    def predict(self, log, acceleration: str = "differentiated", motors: MotorBank | None = None
+                ) -> tuple[Array, Array, Array]:
+        """(predicted, measured) link torques [N m] (N, 7) of another walk log, from this estimate,
+        and their times [s] (N,) (its rates as :func:`identify` takes them, the samples near a
+        phase's ends left out; ``motors``: the known motors, Table 4.1 by default).
+        """
+        data = _samples([log], acceleration, None, 0, 1, segments=1)
         W = stacked(_model(), data["q"], data["qd"], data["qdd"])
         if self.electrical is not None:  # identified with the motors' unknowns
             W = np.hstack([W, motor_columns(data["qd"], data["qdd"])])
         measured = _measured(data, MotorBank() if motors is None else motors, self.electrical)
         predicted = self.base.columns(W) @ self.estimate
-        return predicted.reshape(-1, 7), measured.reshape(-1, 7)
+        return predicted.reshape(-1, 7), measured.reshape(-1, 7), data["time"]
 
 
 def _model():
@@ -102,23 +125,35 @@ def _model():
     return load_thesis_robot().model
 
 
-def _rates(q: Array, voltage: Array, step: NDArray[np.int64], dt: float) -> tuple[Array, ...]:
-    """Savitzky-Golay q, qd, qdd of q within each phase, and the voltages through the same
-    filter (a parallel filter: the torque equation then holds between smoothed signals).
+def _rates(q: Array, voltage: Array, piece: NDArray[np.int64], dt: float) -> tuple[Array, ...]:
+    """Savitzky-Golay q, qd, qdd of q within each piece (a phase, or its part in one
+    segment), the voltages through the same filter (a parallel filter: the torque equation
+    then holds between smoothed signals), and the mask of the samples whose window lies
+    whole inside their piece: at a piece's ends the filter extrapolates its polynomial,
+    and the second derivative there amplifies noise many times (those samples are dropped).
+
+    The law holds V[k] over [t_k, t_k+1) (a zero-order hold), so the sample q[k] sits where
+    V[k-1] ends and V[k] starts: its voltage is their mean. Taking V[k] alone misaligns the
+    torque by half a period, a bias that grows with dV/dt: on the optimised excitation it
+    was an error of 0.011 in a base parameter (0.83 of its value), and 6e-5 with the mean.
     """
     from scipy.signal import savgol_filter
 
     out = [np.empty_like(q) for _ in range(4)]
-    for s in np.unique(step):
-        sel = step == s
-        n = int(sel.sum())
+    keep = np.zeros(q.shape[0], dtype=bool)
+    for s in np.unique(piece):
+        idx = np.flatnonzero(piece == s)
+        n = idx.size
         w = min(WINDOW, n - (1 - n % 2))
         if w <= POLYORDER:
-            raise InvalidInput(f"phase {s} has {n} samples, too few to differentiate (need {POLYORDER + 2})")
+            raise InvalidInput(f"a phase of the log has {n} samples, too few to differentiate (need {POLYORDER + 2})")
         for k in range(3):
-            out[k][sel] = savgol_filter(q[sel], w, POLYORDER, deriv=k, delta=dt, axis=0)
-        out[3][sel] = savgol_filter(voltage[sel], w, POLYORDER, axis=0)
-    return tuple(out)
+            out[k][idx] = savgol_filter(q[idx], w, POLYORDER, deriv=k, delta=dt, axis=0)
+        v = voltage[idx].copy()
+        v[1:] = 0.5 * (v[1:] + v[:-1])  # the hold's mean about each sample (a piece's first keeps its own)
+        out[3][idx] = savgol_filter(v, w, POLYORDER, axis=0)
+        keep[idx[w // 2:n - w // 2]] = True
+    return (*out, keep)
 
 
 MAX_NOISE = (1.0, 100.0)
@@ -128,41 +163,67 @@ MAX_ANGLE = 100.0
 """[rad] a log whose joint angles pass this is not a motion of the robot (16 turns)."""
 
 
+def _segments(logs: Sequence, segments: int) -> list[NDArray[np.int64]]:
+    """Each log's jackknife segment labels (:func:`~biped_pin.ident.jackknife.segment_bounds`),
+    numbered on from the previous log's: ``segments`` shared in proportion to the logs' lengths,
+    each at least 2 windows long.
+    """
+    total = sum(log.time.size for log in logs)
+    out, offset = [], 0
+    for log in logs:
+        n = log.time.size
+        k = max(1, min(int(round(segments * n / total)), n // (2 * WINDOW)))
+        lab = segment_bounds(log.step_index, k, WINDOW) + offset
+        out.append(lab)
+        offset = int(lab.max()) + 1
+    return out
+
+
 def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | None, seed: int,
-             stride: int, reference: bool = False) -> dict[str, Array]:
-    """The signals of the logs, stacked: q, qd, qdd, current, voltage (``reference``: q is the
-    logged reference q_ref, never noisy, and its rates are differentiated).
+             stride: int, reference: bool = False, segments: int = SEGMENTS) -> dict[str, Array]:
+    """The signals of the logs, stacked: q, qd, qdd, current, voltage, and each sample's
+    segment and time (``reference``: q is the logged reference q_ref, never noisy, and its
+    rates are differentiated). Rates are differentiated within each phase of each segment,
+    and the samples within half a window of a piece's ends are left out.
     """
     rng = np.random.default_rng(seed)
-    parts: dict[str, list[Array]] = {k: [] for k in ("q", "qd", "qdd", "current", "voltage")}
+    parts: dict[str, list[NDArray[np.generic]]] = {k: [] for k in ("q", "qd", "qdd", "current", "voltage", "segment",
+                                                                   "time")}
     for log in logs:
-        if log.robot != "thesis":
-            raise InvalidInput(f"a {log.robot!r} walk log: identification is for the thesis robot's logs")
-        bad = ~(np.isfinite(log.current).all(axis=1) & np.isfinite(log.q).all(axis=1)
-                & np.isfinite(log.voltage).all(axis=1))
-        if bad.any():
-            raise InvalidInput(f"the {log.plant} log has currents, voltages or joint angles that are not finite at "
-                               f"{int(bad.sum())} of its {bad.size} samples (a diverged walk, or a plant without "
-                               "motors): nothing to identify from there")
-        if np.abs(log.q).max() > MAX_ANGLE:
-            raise InvalidInput(f"the log's joint angles reach {np.abs(log.q).max():.3g} rad, more than {MAX_ANGLE} rad: "
-                               "not a motion of the robot")
-        if log.time.size < 2:
-            raise InvalidInput(f"the log has {log.time.size} sample (its walk failed at once: {log.verdict_line()}); "
-                               "identification needs a motion")
+        _check(log)
+    for log, seg in zip(logs, _segments(logs, segments)):
         q, cur, volt = (log.q_ref if reference else log.q).copy(), log.current.copy(), log.voltage.copy()
         if noise is not None and not reference:
             q += rng.normal(0.0, noise[0], q.shape)
             volt += rng.normal(0.0, noise[1], volt.shape)
         dt = float(np.median(np.diff(log.time)))
         if acceleration == "logged":
-            qd, qdd = log.qd, log.qdd
+            qd, qdd, inside = log.qd, log.qdd, np.ones(log.time.size, dtype=bool)
         else:
-            q, qd, qdd, volt = _rates(q, volt, log.step_index, dt)
-        keep = slice(None, None, stride)
-        for k, v in (("q", q), ("qd", qd), ("qdd", qdd), ("current", cur), ("voltage", volt)):
+            piece = np.unique(np.column_stack([seg, log.step_index]), axis=0, return_inverse=True)[1].ravel()
+            q, qd, qdd, volt, inside = _rates(q, volt, piece, dt)
+        keep = np.flatnonzero(inside)[::stride]
+        for k, v in (("q", q), ("qd", qd), ("qdd", qdd), ("current", cur), ("voltage", volt), ("segment", seg),
+                     ("time", log.time)):
             parts[k].append(v[keep])
     return {k: np.concatenate(v) for k, v in parts.items()}
+
+
+def _check(log) -> None:
+    if log.robot != "thesis":
+        raise InvalidInput(f"a {log.robot!r} walk log: identification is for the thesis robot's logs")
+    bad = ~(np.isfinite(log.current).all(axis=1) & np.isfinite(log.q).all(axis=1)
+            & np.isfinite(log.voltage).all(axis=1))
+    if bad.any():
+        raise InvalidInput(f"the {log.plant} log has currents, voltages or joint angles that are not finite at "
+                           f"{int(bad.sum())} of its {bad.size} samples (a diverged walk, or a plant without "
+                           "motors): nothing to identify from there")
+    if np.abs(log.q).max() > MAX_ANGLE:
+        raise InvalidInput(f"the log's joint angles reach {np.abs(log.q).max():.3g} rad, more than {MAX_ANGLE} rad: "
+                           "not a motion of the robot")
+    if log.time.size < 2:
+        raise InvalidInput(f"the log has {log.time.size} sample (its walk failed at once: {log.verdict_line()}); "
+                           "identification needs a motion")
 
 
 def _measured(data: dict[str, Array], bank: MotorBank, electrical: dict[str, Array] | None) -> Array:
@@ -196,7 +257,8 @@ def _names(base: BaseParameters, model) -> tuple[str, ...]:
 
 def identify(logs, *, motors: bool = False, acceleration: str = "differentiated",
              noise: tuple[float, float] | None = None, seed: int = 0, stride: int = 1,
-             physical: bool = False, table: MotorBank | None = None, estimator: str | None = None) -> Identification:
+             physical: bool = False, table: MotorBank | None = None, estimator: str | None = None,
+             segments: int = SEGMENTS) -> Identification:
     """Estimate the thesis robot's base parameters from walk logs.
 
     Args:
@@ -215,6 +277,8 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
             motion as instruments, consistent under joint noise; the default with
             differentiated rates) or ``"ls"`` (ordinary least squares, biased by noise
             in the regressor, errors in variables; the default with logged rates).
+        segments: The jackknife's segments, shared among the logs in proportion to their
+            lengths (each at least 62 samples; 1 gives no error bars).
 
     Raises:
         InvalidInput: Not thesis-robot logs, or logs without currents.
@@ -234,11 +298,13 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         raise InvalidParameter(f"estimator = {estimator!r}, expected 'iv' or 'ls'")
     if isinstance(stride, bool) or not isinstance(stride, int) or stride < 1:
         raise InvalidParameter(f"stride = {stride!r}, expected a whole number >= 1")
+    if isinstance(segments, bool) or not isinstance(segments, (int, np.integer)) or not 1 <= segments <= 1000:
+        raise InvalidParameter(f"segments = {segments!r}, expected a whole number from 1 to 1000")
     seq = list(logs) if isinstance(logs, (list, tuple)) else [logs]
     if not seq:
         raise InvalidInput("no walk logs to identify from")
     model = _model()
-    data = _samples(seq, acceleration, noise, seed, stride)
+    data = _samples(seq, acceleration, noise, seed, stride, segments=segments)
     bank = MotorBank() if table is None else table
     base = base_parameters(model, motors=motors)
     W = stacked(model, data["q"], data["qd"], data["qdd"])
@@ -255,39 +321,51 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         true_full = parameters(model)
     y = _measured(data, bank, electrical)
     Wb = base.columns(W)
-    sv = np.linalg.svd(Wb, compute_uv=False)
+    _, sv, Vt = np.linalg.svd(Wb, full_matrices=False)
     if not (np.all(np.isfinite(sv)) and sv[-1] > 1e-12 * sv[0]):
         raise InvalidInput(f"the logs' motion does not determine the {Wb.shape[1]} base parameters (its regressor is "
                            f"singular: {int((sv > 1e-12 * sv[0]).sum())} of them at most); a log that barely moves "
                            "identifies nothing")
+    rows = np.repeat(data["segment"], 7)  # each sample's seven torque rows
     if estimator == "iv":
         # Instruments: the base regressor of the reference motion, which the controller
         # knows without noise and which moves with the true motion: (Z^T W) theta = Z^T y.
-        ref = _samples(seq, "differentiated", None, seed, stride, reference=True)
+        ref = _samples(seq, "differentiated", None, seed, stride, reference=True, segments=segments)
         Zf = stacked(model, ref["q"], ref["qd"], ref["qdd"])
         Z = base.columns(np.hstack([Zf, motor_columns(ref["qd"], ref["qdd"])]) if motors else Zf)
-        ZW = Z.T @ Wb
-        est = np.asarray(np.linalg.solve(ZW, Z.T @ y), dtype=np.float64)
-    else:
-        est = np.asarray(np.linalg.lstsq(Wb, y, rcond=None)[0], dtype=np.float64)
-    res = y - Wb @ est
-    dof = max(Wb.shape[0] - Wb.shape[1], 1)
-    sigma2 = float(res @ res) / dof
-    cond = float(sv[0] / sv[-1])  # the 2-norm condition number, from the singular values above
+    labels = np.unique(rows)
+    K = labels.size
     if estimator == "iv":
-        ZWi = np.linalg.inv(ZW)
-        cov = sigma2 * ZWi @ (Z.T @ Z) @ ZWi.T
+        A = np.array([Z[rows == k].T @ Wb[rows == k] for k in labels])
+        b = np.array([Z[rows == k].T @ y[rows == k] for k in labels])
+        fit = normal_equations(A, b)
     else:
-        cov = sigma2 * np.linalg.pinv(Wb.T @ Wb)
-    phys, is_phys = None, None
+        def fit(k: int | None) -> Array | None:  # by QR, not the normal equations: cond^2 is 1e10 on a walk
+            keep = slice(None) if k is None else rows != labels[k]
+            sol, _, rank, _ = np.linalg.lstsq(Wb[keep], y[keep], rcond=None)
+            return np.asarray(sol, dtype=np.float64) if rank == Wb.shape[1] else None
+    est, cov = jackknife(fit, K)
+    if est is None:
+        raise InvalidInput("the reference motion's regressor does not determine the base parameters together with "
+                           "the measured one (Z^T W is singular): the logs' references do not move")
+    res = y - Wb @ est
+    cond = float(sv[0] / sv[-1])  # the 2-norm condition number, from the singular values above
+    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    interval = t_quantile(K - 1) * std
+    # A column's distance from the others' span is 1 / sqrt(((Wb^T Wb)^-1)_ii), from the SVD.
+    distance = 1.0 / np.sqrt(np.sum((Vt.T / sv) ** 2, axis=1))
+    sensitivity = 0.01 * np.abs(est) * distance / np.sqrt(Wb.shape[0])
+    phys, is_phys, move = None, None, None
     if physical:
         from biped_pin.ident.physical import consistent_fit
 
-        phys, is_phys = consistent_fit(model, base, est, cov)
+        phys, is_phys = consistent_fit(model, base, est, std, interval)
+        move = np.abs(phys - est) / np.where(std > 0, std, np.nan)
     return Identification(
-        names=_names(base, model), estimate=est, std_error=np.sqrt(np.maximum(np.diag(cov), 0.0)),
-        true=base.of(true_full), physical=phys, is_physical=is_phys, samples=int(data["q"].shape[0]),
-        condition=cond, residual_rms=float(np.sqrt(np.mean(res**2))), electrical=electrical, base=base)
+        names=_names(base, model), estimate=est, std_error=std, interval=interval, sensitivity=sensitivity,
+        true=base.of(true_full), physical=phys, is_physical=is_phys, physical_move=move,
+        samples=int(data["q"].shape[0]), segments=K, condition=cond,
+        residual_rms=float(np.sqrt(np.mean(res**2))), electrical=electrical, base=base)
 
 
-__all__ = ["POLYORDER", "WINDOW", "Identification", "identify"]
+__all__ = ["DETERMINED", "POLYORDER", "SEGMENTS", "WINDOW", "Identification", "identify"]

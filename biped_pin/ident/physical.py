@@ -10,8 +10,9 @@ inequalities). Here J = L L^T with L lower triangular and its diagonal the
 exponential of a free parameter (the log-Cholesky parametrisation of Rucker
 and Wensing 2022), and the rotor inertias and frictions are squares: every
 value of the free parameters is a physical robot, and scipy's least_squares
-fits them to the torques. The unconstrained estimate is called physical when
-the consistent fit reproduces it within three of its standard errors.
+fits them to the estimate in the metric of its standard errors. The
+unconstrained estimate is called physical when the consistent fit lies within
+its 95 % interval of every estimated base parameter.
 """
 
 from __future__ import annotations
@@ -90,19 +91,20 @@ def is_physical_body(theta10: Array, tol: float = 1e-12) -> bool:
     return bool(np.linalg.eigvalsh(_pseudo(np.asarray(theta10, dtype=float))).min() >= -tol)
 
 
-def consistent_fit(model, base: BaseParameters, estimate: Array, cov: Array) -> tuple[Array, bool]:
-    """(theta_b of the physical robot nearest the estimate in the metric of its covariance,
-    whether the estimate is physical: that robot within 3 standard errors of every estimate).
+def consistent_fit(model, base: BaseParameters, estimate: Array, std: Array, interval: Array
+                   ) -> tuple[Array, bool]:
+    """(theta_b of the physical robot nearest the estimate, each difference in units of its
+    standard error; whether the estimate is physical: that robot within ``interval`` of every
+    estimate). Where the error bars are missing (NaN) or zero, 1e-9 of the estimate is the unit.
     """
     from scipy.optimize import least_squares
 
     nb = model.njoints - 1
     B = base.matrix()
     n_motor = B.shape[1] - 10 * nb
-    std = np.sqrt(np.maximum(np.diag(cov), 0.0))
-    floor = 1e-9 * np.abs(estimate) + 1e-12  # a noise-free fit's covariance is 0
-    C = cov + np.diag(floor**2)
-    Li = np.linalg.inv(np.linalg.cholesky(C))  # whitening: ||Li (theta_b - estimate)||
+    floor = 1e-9 * np.abs(estimate) + 1e-12  # a noise-free fit's error bars are 0
+    unit = np.sqrt(np.where(np.isfinite(std), std, 0.0) ** 2 + floor**2)
+    Li = np.diag(1.0 / unit)  # whitening: ||Li (theta_b - estimate)||
 
     def full(x: Array) -> Array:
         th = from_free(x[:10 * nb], nb)
@@ -125,7 +127,8 @@ def consistent_fit(model, base: BaseParameters, estimate: Array, cov: Array) -> 
     sol = least_squares(residual, x0, jac=jacobian, method="trf", xtol=1e-15, ftol=1e-15, gtol=1e-15,
                         max_nfev=MAX_EVALUATIONS)
     theta_b = B @ full(sol.x)
-    ok = bool(np.all(np.abs(theta_b - estimate) <= 3.0 * std + 1e-6 * np.abs(estimate) + 1e-9))
+    reach = np.where(np.isfinite(interval), interval, 0.0)
+    ok = bool(np.all(np.abs(theta_b - estimate) <= reach + 1e-6 * np.abs(estimate) + 1e-9))
     return theta_b, ok
 
 
