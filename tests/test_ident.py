@@ -295,3 +295,26 @@ def test_differentiated_accelerations_are_far_from_the_simulators(coverage_logs)
             qdd[sel] = savgol_filter(log.q[sel], WINDOW, POLYORDER, deriv=2, delta=dt, axis=0)
         gaps[name] = np.sqrt(np.mean((qdd - log.qdd) ** 2)) / np.sqrt(np.mean(log.qdd**2))
     assert 0.14 < gaps["stand"] < 0.165 and 0.18 < gaps["walk"] < 0.20, gaps
+
+
+def test_identify_without_error_bars_says_so_and_refuses_one_log_twice(ct_walk, tmp_path):
+    """One segment: no error bars, so the consistent fit is not judged (no 'physical' verdict
+    against NaN intervals); a segment count the log cannot hold is reduced and the CLI says so;
+    the same file twice would count one record as two independent ones, and is refused."""
+    from tests.helpers import run_cli
+
+    idn = identify(ct_walk, segments=1, physical=True)
+    assert idn.is_physical is None and idn.physical is not None and np.all(np.isnan(idn.std_error))
+    path = ct_walk.save(tmp_path / "walk.npz")
+    r = run_cli("identify", str(path), "--segments", "1", "--physical", "--out", str(tmp_path / "a"))
+    assert r.returncode == 0, r.stderr
+    assert "no error bars" in r.stdout and "cannot be judged without error bars" in r.stdout
+    assert "the estimate is" not in r.stdout
+    r = run_cli("identify", str(path), "--segments", "1000", "--out", str(tmp_path / "b"))
+    assert r.returncode == 0 and "--segments 1000: 32 used" in r.stdout, r.stdout  # 4001 samples / 124
+    r = run_cli("identify", str(path), str(tmp_path / "." / "walk.npz"), "--out", str(tmp_path / "c"))
+    assert r.returncode == 2 and "give each log once" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    junk = tmp_path / "junk.npz"
+    junk.write_text("not an archive")
+    r = run_cli("identify", str(junk), "--out", str(tmp_path / "d"))
+    assert r.returncode == 1 and r.stderr.count("not a walk log") == 1, r.stderr

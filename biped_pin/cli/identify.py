@@ -34,7 +34,7 @@ def _noise(text: str | None) -> tuple[float, float] | None:
 def identify_verb(args: argparse.Namespace) -> int:
     """Identify, print the table, write it (CSV) and the torque figure."""
     from biped_pin.gait.log import WalkLog
-    from biped_pin.ident.identify import DETERMINED, identify
+    from biped_pin.ident.identify import DETERMINED, MIN_SEGMENT, identify
 
     noise = _noise(args.noise)
     if args.seed < 0:
@@ -46,6 +46,12 @@ def identify_verb(args: argparse.Namespace) -> int:
     for path in args.logs:
         if not Path(path).is_file():
             usage(f"argument LOG: {path!r} is not a file, expected a walk log (.npz) written by 'biped-pin walk'")
+    seen: dict[Path, str] = {}
+    for path in args.logs:  # the jackknife takes logs as independent records: one file twice is not
+        key = Path(path).resolve()
+        if key in seen:
+            usage(f"argument LOG: {path!r} is {seen[key]!r} again; give each log once")
+        seen[key] = path
     logs = [WalkLog.load(p) for p in args.logs]
     idn = identify(logs, motors=args.motors, acceleration=args.accel, noise=noise, seed=args.seed,
                    physical=args.physical, segments=args.segments)
@@ -67,6 +73,12 @@ def identify_verb(args: argparse.Namespace) -> int:
     if idn.electrical is not None:
         print("Ra [ohm]:", np.array2string(idn.electrical["Ra"], precision=4),
               " Kb [V s/rad]:", np.array2string(idn.electrical["Kb"], precision=5))
+    if args.segments != idn.segments:
+        print(f"--segments {args.segments}: {idn.segments} used (a segment keeps at least {MIN_SEGMENT} samples)")
+    if idn.physical is not None and idn.is_physical is None:
+        k = int(np.argmax(np.abs(idn.physical - idn.estimate)))
+        print(f"the consistent fit cannot be judged without error bars; its largest move is {idn.names[k][:60]}: "
+              f"{idn.estimate[k]:.6g} -> {idn.physical[k]:.6g}")
     if idn.is_physical is not None:
         print("the estimate is " + ("physical: a consistent robot lies within every parameter's 95 % interval"
                                     if idn.is_physical else

@@ -248,6 +248,8 @@ class WalkLog:
             for k in SIGNALS:  # whole numbers are numbers: the walk's signals are floats
                 if kw[k].dtype.kind in "iu":
                     kw[k] = kw[k].astype(np.float64)
+        except InvalidInput:  # already says what is wrong (an InvalidInput is a ValueError too)
+            raise
         except (OSError, KeyError, ValueError, EOFError) as exc:
             raise InvalidInput(f"{path}: not a walk log ({type(exc).__name__}: {exc})") from exc
         except Exception as exc:  # zipfile.BadZipFile and other archive errors

@@ -45,6 +45,7 @@ Array = NDArray[np.float64]
 WINDOW = 31  # [samples] Savitzky-Golay window of the rates (31 ms at 1 kHz)
 POLYORDER = 4  # its polynomial order
 SEGMENTS = 16  # the jackknife's segments (biped_pin.ident.jackknife)
+MIN_SEGMENT = 4 * WINDOW  # [samples] the shortest segment
 DETERMINED = 0.1  # a parameter is determined when its 95 % interval is within this share of its estimate
 
 
@@ -66,7 +67,7 @@ class Identification:
         true: The robot's table's value (NaN where unknown).
         physical: The estimate of the physically consistent fit (None unless asked).
         is_physical: Whether that physical robot lies within the 95 % interval of every estimate
-            (None unless asked).
+            (None unless asked, or when there are no error bars).
         physical_move: |physical - estimate| / std_error per parameter (None unless asked).
         samples: Samples used. segments: the jackknife's segments. condition: condition number
             of the stacked base regressor (parameters in SI units). residual_rms: of the torque fit [N m].
@@ -163,16 +164,17 @@ MAX_ANGLE = 100.0
 """[rad] a log whose joint angles pass this is not a motion of the robot (16 turns)."""
 
 
-def _segments(logs: Sequence, segments: int) -> list[NDArray[np.int64]]:
+def _segments(logs: Sequence, segments: int, stride: int) -> list[NDArray[np.int64]]:
     """Each log's jackknife segment labels (:func:`~biped_pin.ident.jackknife.segment_bounds`),
     numbered on from the previous log's: ``segments`` shared in proportion to the logs' lengths,
-    each at least 2 windows long.
+    each at least :data:`MIN_SEGMENT` samples long after the stride (so that the half windows
+    left out at its ends are at most a quarter of it).
     """
     total = sum(log.time.size for log in logs)
     out, offset = [], 0
     for log in logs:
         n = log.time.size
-        k = max(1, min(int(round(segments * n / total)), n // (2 * WINDOW)))
+        k = max(1, min(int(round(segments * n / total)), n // (stride * MIN_SEGMENT)))
         lab = segment_bounds(log.step_index, k, WINDOW) + offset
         out.append(lab)
         offset = int(lab.max()) + 1
@@ -191,7 +193,7 @@ def _samples(logs: Sequence, acceleration: str, noise: tuple[float, float] | Non
                                                                    "time")}
     for log in logs:
         _check(log)
-    for log, seg in zip(logs, _segments(logs, segments)):
+    for log, seg in zip(logs, _segments(logs, segments, stride)):
         q, cur, volt = (log.q_ref if reference else log.q).copy(), log.current.copy(), log.voltage.copy()
         if noise is not None and not reference:
             q += rng.normal(0.0, noise[0], q.shape)
@@ -278,7 +280,8 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
             differentiated rates) or ``"ls"`` (ordinary least squares, biased by noise
             in the regressor, errors in variables; the default with logged rates).
         segments: The jackknife's segments, shared among the logs in proportion to their
-            lengths (each at least 62 samples; 1 gives no error bars).
+            lengths (fewer where a segment would keep fewer than 124 samples; 1 gives no error
+            bars). Segments are taken as independent: the same log given twice counts twice.
 
     Raises:
         InvalidInput: Not thesis-robot logs, or logs without currents.
@@ -361,6 +364,8 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
 
         phys, is_phys = consistent_fit(model, base, est, std, interval)
         move = np.abs(phys - est) / np.where(std > 0, std, np.nan)
+        if not np.all(np.isfinite(interval)):  # no error bars: nothing to judge the fit against
+            is_phys = None
     return Identification(
         names=_names(base, model), estimate=est, std_error=std, interval=interval, sensitivity=sensitivity,
         true=base.of(true_full), physical=phys, is_physical=is_phys, physical_move=move,
@@ -368,4 +373,4 @@ def identify(logs, *, motors: bool = False, acceleration: str = "differentiated"
         residual_rms=float(np.sqrt(np.mean(res**2))), electrical=electrical, base=base)
 
 
-__all__ = ["DETERMINED", "POLYORDER", "SEGMENTS", "WINDOW", "Identification", "identify"]
+__all__ = ["DETERMINED", "MIN_SEGMENT", "POLYORDER", "SEGMENTS", "WINDOW", "Identification", "identify"]
