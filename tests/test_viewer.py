@@ -25,8 +25,22 @@ def log(robot):
 
 
 def meshcat_servers() -> int:
-    out = subprocess.run(["ps", "-eo", "args"], capture_output=True, text=True).stdout
-    return sum("biped_pin.viewer.server" in line for line in out.splitlines())
+    """The viewer servers this test process started (its descendants: another run on the
+    machine, a probe or a second test suite, has servers of its own that are not counted)."""
+    out = subprocess.run(["ps", "-eo", "pid=,ppid=,args="], capture_output=True, text=True).stdout
+    parent, args = {}, {}
+    for line in out.splitlines():
+        pid, ppid, *rest = line.split(None, 2)
+        parent[int(pid)], args[int(pid)] = int(ppid), rest[0] if rest else ""
+
+    def ours(pid: int) -> bool:
+        while pid > 1:
+            pid = parent.get(pid, 0)
+            if pid == os.getpid():
+                return True
+        return False
+
+    return sum("biped_pin.viewer.server" in a and ours(pid) for pid, a in args.items())
 
 
 def test_physical_names():
