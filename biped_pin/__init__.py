@@ -73,6 +73,7 @@ _EXPORTS: dict[str, str] = {
     "WalkGait": "biped_pin.gait.params",
     "WalkLog": "biped_pin.gait.log",
     "walk": "biped_pin.gait.engine",
+    "default_gait": "biped_pin.gait.engine",
     "walk_to": "biped_pin.gait.engine",
 }
 

@@ -41,6 +41,19 @@ def side_step(text: str) -> float:
     return v
 
 
+def push_spec(text: str):
+    """``T,DURATION,FX,FY,FZ`` [s, s, N, N, N] as a push (:func:`biped_pin.sim.push.check_push`)."""
+    from biped_pin.errors import InvalidParameter
+    from biped_pin.sim.push import check_push
+
+    try:
+        t, d, fx, fy, fz = (float(x) for x in text.split(","))
+        return check_push((t, t + d, (fx, fy, fz)))
+    except ValueError as exc:
+        detail = str(exc) if isinstance(exc, InvalidParameter) else "expected five numbers T,DURATION,FX,FY,FZ"
+        raise argparse.ArgumentTypeError(f"{text!r}: {detail}") from None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser, with one sub-command per verb."""
     parser = Parser(prog="biped-pin", description="Gait studies of the seven-joint biped of the thesis.")
@@ -55,8 +68,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help="computed torque, PD, PD + gravity, PID (default ct)")
     p.add_argument("--dt", type=positive_float, default=1e-3, help="control period [s] (default 0.001)")
     p.add_argument("--duration", type=positive_float, help="single-support duration [s] (default 2)")
-    p.add_argument("--stride", type=positive_float,
-                   help="swing-foot travel per step [m] (default 0.3 for the thesis robot, 0.2 for the others)")
+    p.add_argument("--ds-duration", type=positive_float,
+                   help="double-support duration [s] at each change of support (floating bases; default 2); "
+                        "the thesis robot changes support instantaneously")
+    length = p.add_mutually_exclusive_group()
+    length.add_argument("--step-length", type=positive_float,
+                        help="footprint spacing: how far each step moves the robot [m] (default 0.15 for the thesis "
+                             "robot, 0.1 for the others)")
+    length.add_argument("--stride", type=positive_float,
+                        help="swing-foot travel per step, twice the step length [m] (default 0.3 for the thesis "
+                             "robot, 0.2 for the others)")
     p.add_argument("--apex", type=positive_float, help="swing-foot apex [m] (default 0.04)")
     p.add_argument("--lateral-shift", type=positive_float,
                    help="torso-point lateral travel [m] (default 0.04)")
@@ -68,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
                         "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
+    p.add_argument("--push", type=push_spec, metavar="T,DURATION,FX,FY,FZ",
+                   help="a world force [N] on the base (the thesis robot's torso) for DURATION s from T s of the "
+                        "walk; contact plants")
     feet = p.add_mutually_exclusive_group()
     feet.add_argument("--side-steps", type=side_step, metavar="M",
                       help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 
@@ -44,8 +45,16 @@ def walk_verb(args: argparse.Namespace) -> int:
             get_plant(args.plant, robot.base, args.friction)
         except InvalidParameter as exc:
             usage(f"argument --plant: {exc}")
-    given = {k: v for k, v in (("duration", args.duration), ("stride", args.stride), ("apex_height", args.apex),
-                               ("lateral_shift", args.lateral_shift)) if v is not None}
+    if args.push is not None and args.plant not in ("contact-planar", "contact-3d"):
+        usage(f"argument --push: a push needs a MuJoCo contact plant (--plant contact-planar or contact-3d), not "
+              f"{args.plant or 'the default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
+    if args.ds_duration is not None and robot.base == "welded":
+        usage(f"argument --ds-duration: the {args.robot} robot's planner changes support instantaneously (the "
+              "thesis's), it has no double support")
+    stride = 2 * args.step_length if args.step_length is not None else args.stride
+    given = {k: v for k, v in (("duration", args.duration), ("stride", stride), ("apex_height", args.apex),
+                               ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration))
+             if v is not None}
     gait = replace(default_gait(robot), **given)
     plan_dt = args.dt if robot.base == "welded" else 0.01
     for what, T in (("single-support duration", gait.duration), ("double-support duration", gait.ds_duration)):
@@ -78,11 +87,16 @@ def walk_verb(args: argparse.Namespace) -> int:
     with stage as folder:  # main takes the first signal only: a second cannot cut the clean-up the first started
         log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
-                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps)
+                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps,
+                   push=args.push)
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
         export_replay(robot, log, folder / "replay.html")
+    if args.push is not None:
+        t0, t1, f = args.push
+        print(f"pushed with ({f[0]:g}, {f[1]:g}, {f[2]:g}) N from t = {t0:g} s to {t1:g} s "
+              f"({math.hypot(*f) * (t1 - t0):.3g} N s)")
     print(summary_line(robot.name, n, log))
     report(stage.written, out / "replay.html")
     print(f"verdict: {log.verdict_line()}")

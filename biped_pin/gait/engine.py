@@ -77,6 +77,7 @@ def walk(
     criteria: Criteria | None = None,
     planner: str = "thesis",
     footsteps: Sequence | None = None,
+    push=None,
 ) -> WalkLog:
     """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
 
@@ -91,6 +92,8 @@ def walk(
             or a plant; the robot's default (``"welded"`` for the thesis robot,
             ``"constrained"`` for a floating base) when omitted.
         motors: The actuators (Table 4.1 for the thesis robot when omitted).
+        push: ``(start [s], end [s], (fx, fy, fz) [N])``, a world force on the base (the thesis
+            robot's torso) over that time of the walk; a MuJoCo contact plant named in ``plant``.
         dt: Control period and log sample time [s].
         plan_dt: The plan's sample period [s]: ``dt`` for the thesis robot,
             0.01 s for a floating base (its references interpolated in between).
@@ -139,7 +142,7 @@ def walk(
         raise InvalidParameter(f"{n_steps + 1} phases of {g.duration + g.ds_duration} s at dt = {dt} s make "
                                f"{walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
     crit = Criteria() if criteria is None else criteria
-    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction)
+    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, push)
     law: Controller | str = controller
     if robot.base == "welded":
         law = _thesis_law(robot, controller, motors)

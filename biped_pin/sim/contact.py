@@ -35,6 +35,7 @@ from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
 from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
+from biped_pin.sim.push import check_push
 
 Array = NDArray[np.float64]
 SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
@@ -90,7 +91,7 @@ class ContactPlant:
         if not set(touching) <= {"right", "left"}:
             raise InvalidParameter(f"touching = {touching!r}, expected 'right' and/or 'left'")
         self.touching = tuple(touching)
-        self.push = push
+        self.push = check_push(push)
         if distribution not in ("right", "left"):
             raise InvalidParameter(f"distribution = {distribution!r}, expected 'right' or 'left'")
         self.distribution = distribution

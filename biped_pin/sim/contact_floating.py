@@ -26,6 +26,7 @@ from biped_pin.errors import InvalidParameter, ModelLoadError
 from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
 from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
+from biped_pin.sim.push import check_push
 
 Array = NDArray[np.float64]
 SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
@@ -94,7 +95,8 @@ class FloatingContactPlant:
                  solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
-        self.friction, self.settle, self.kp, self.kv, self.push = float(friction), float(settle), kp, kv, push
+        self.friction, self.settle, self.kp, self.kv = float(friction), float(settle), kp, kv
+        self.push = check_push(push)
         if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
         self.substeps = substeps

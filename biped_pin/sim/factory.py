@@ -23,17 +23,22 @@ CONTACT_PLANTS = ("contact-planar", "contact-3d")
 """The MuJoCo contact plants by name (:class:`biped_pin.sim.contact.ContactPlant`)."""
 
 
-def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
+def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None) -> Plant:
     """Resolve a plant name, and check that it simulates this base model.
 
     Args:
         plant: A name of :data:`PLANTS` or :data:`CONTACT_PLANTS`, or a plant.
         base: The robot's base model.
         friction: The floor's friction coefficient (the contact plants).
+        push: A push (:func:`biped_pin.sim.push.check_push`) for a contact plant named here.
 
     Raises:
-        InvalidParameter: An unknown name, or a plant for another base model.
+        InvalidParameter: An unknown name, a plant for another base model, or a push for a
+            plant that cannot take one.
     """
+    if push is not None and not (isinstance(plant, str) and plant in CONTACT_PLANTS):
+        raise InvalidParameter(f"a push needs a MuJoCo contact plant ({' or '.join(CONTACT_PLANTS)}), not "
+                               f"{plant!r}: the held plants keep the feet on the floor whatever the force")
     if isinstance(plant, str) and plant in CONTACT_PLANTS:
         mode = plant.split("-")[1]
         if base == "floating":
@@ -42,11 +47,11 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0) -> Plant:
             if mode != "3d":
                 raise InvalidParameter(f"plant = {plant!r}: the planar mode holds the base in the sagittal plane, and "
                                        "a floating robot's walk sways it sideways; expected 'contact-3d'")
-            plant = FloatingContactPlant(friction)  # type: ignore[assignment]
+            plant = FloatingContactPlant(friction, push=push)  # type: ignore[assignment]
         else:
             from biped_pin.sim.contact import ContactPlant
 
-            plant = ContactPlant(mode, friction)  # type: ignore[assignment]
+            plant = ContactPlant(mode, friction, push=push)  # type: ignore[assignment]
     if plant == "constrained":
         plant = ConstrainedPlant(friction=friction)  # type: ignore[assignment]
     if plant == "ideal":

@@ -30,15 +30,16 @@ import numpy as np
 
 from biped_pin.errors import BipedError, InvalidParameter
 from biped_pin.study.metrics import METRICS, walk_metrics
+from biped_pin.study.sample_values import GAIT_KEYS, gait_values, push_value
 from biped_pin.study.store import read_store, stored_line, trusted
 
-GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift")
 PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "length", "foot_inertia": "foot_inertia"}
 ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "thigh_mass": ("thigh", "mass"),
               "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
               "thigh_length": ("thigh", "length")}
 CONTROL_KEYS = ("controller", "omega", "omega_i")
-RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner", "engine")
+RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner", "engine",
+            "push")
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
 """Every parameter a sample may set."""
 
@@ -87,6 +88,9 @@ def _check_value(name: str, value: Any) -> None:
             raise InvalidParameter(f"parameter {name} = {value!r}, expected 4 finite negative numbers (stable "
                                    "poles) [1/s]")
         return
+    if name == "push":
+        push_value({"push": value})
+        return
     if name == "n_steps":
         if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_STEPS:
             raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number from 1 to {MAX_STEPS}")
@@ -103,7 +107,7 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     from biped_pin.gait.params import FLOATING_GAIT, WalkGait
 
     gait = WalkGait() if sample.get("robot", "thesis") == "thesis" else FLOATING_GAIT
-    gait = replace(gait, **{k: float(sample[k]) for k in ("duration", "stride") if k in sample})
+    gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in ("duration", "stride", "ds_duration")})
     n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]))
     if n > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
@@ -207,7 +211,7 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
         robot = _robot_for(sample)
         from biped_pin.gait.engine import default_gait
 
-        gait = replace(default_gait(robot), **{k: float(sample[k]) for k in GAIT_KEYS if k in sample})
+        gait = replace(default_gait(robot), **gait_values(sample))
         # The thesis's pendulum (Table 3.1) for the thesis robot; a floating robot's derived one unless set.
         pend = SpringFootPendulum(**{PENDULUM_KEYS[k]: float(sample[k]) for k in PENDULUM_KEYS if k in sample}) \
             if robot.base == "welded" or any(k in sample for k in PENDULUM_KEYS) else None
@@ -229,7 +233,7 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
                        observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
                        plant=plant, criteria=Criteria(friction=float(sample.get("friction", 1.0)),
                                                                     plane=str(sample.get("judge", "3d"))),
-                       planner=str(sample.get("planner", "thesis")))
+                       planner=str(sample.get("planner", "thesis")), push=push_value(sample))
         row.update(walk_metrics(log, float(sample["dt"])))
         row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
                    reason="" if log.walks else log.verdict_line())

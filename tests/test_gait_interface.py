@@ -1,0 +1,89 @@
+"""The gait interface users expect: step length, double-support time, a push, in the API, the
+CLI and the sweep alike; the default gait at the package's top."""
+
+import numpy as np
+import pytest
+
+from biped_pin import InvalidParameter, WalkGait, default_gait, expand, load_robot, plan, walk
+from biped_pin.study.sample_values import gait_values, push_value
+from tests.helpers import SAGITTAL, run_cli
+
+
+def test_default_gait_is_exported_and_says_each_robot_s_own(robot):
+    assert default_gait(robot) == WalkGait()  # Table 4.2
+    assert default_gait(robot).advance == pytest.approx(0.15)  # the footprint spacing: half the stride
+    floating = default_gait(load_robot("talos_legs"))
+    assert floating.ds_duration > 0 and floating.advance == pytest.approx(0.1)
+
+
+def test_step_length_is_half_the_stride_in_the_cli(tmp_path):
+    """--step-length L walks exactly as --stride 2L (the same log), and the two cannot be given together."""
+    a = run_cli("walk", "--steps", "1", "--step-length", "0.12", "--judge", "sagittal", "--out", str(tmp_path / "a"))
+    b = run_cli("walk", "--steps", "1", "--stride", "0.24", "--judge", "sagittal", "--out", str(tmp_path / "b"))
+    assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+    la, lb = (np.load(tmp_path / k / "walk.npz") for k in "ab")
+    np.testing.assert_array_equal(la["q"], lb["q"])
+    c = run_cli("walk", "--step-length", "0.1", "--stride", "0.2", "--out", str(tmp_path / "c"))
+    assert c.returncode == 2 and "not allowed with" in c.stderr and not (tmp_path / "c").exists()
+
+
+def test_ds_duration_sets_a_floating_robot_s_double_support_and_is_refused_for_the_thesis_robot(tmp_path):
+    r = run_cli("walk", "--ds-duration", "0.5", "--out", str(tmp_path / "t"))
+    assert r.returncode == 2 and "changes support instantaneously" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "t").exists()
+    talos = load_robot("talos_legs")
+    g = default_gait(talos)
+
+    def timing(gait):
+        phases, _ = plan(talos, 1, gait)
+        return [(p.phase, round(float(p.reference.time[-1] - p.reference.time[0]), 6)) for p in phases]
+
+    full, short = timing(g), timing(WalkGait(stride=g.stride, ds_duration=1.0, cog_bound=g.cog_bound))
+    # two single supports of 2 s, and the double supports before, between and after them
+    assert [T for label, T in full if label == "ds"] == pytest.approx([2.0] * 3, abs=0.011)
+    assert [T for label, T in short if label == "ds"] == pytest.approx([1.0] * 3, abs=0.011)
+    assert [x for x in full if x[0] != "ds"] == [x for x in short if x[0] != "ds"]
+
+
+def test_a_push_acts_at_its_time_and_is_refused_where_no_plant_takes_it(robot, tmp_path):
+    """60 N forward on the torso for 0.1 s from t = 1 s lifts a sole after the push starts; the
+    same walk unpushed walks. A push needs a MuJoCo contact plant."""
+    calm = walk(robot, 1, plant="contact-planar", criteria=SAGITTAL)
+    pushed = walk(robot, 1, plant="contact-planar", criteria=SAGITTAL, push=(1.0, 1.1, (60.0, 0.0, 0.0)))
+    assert calm.walks and not pushed.walks
+    assert 1.0 <= pushed.verdict_time < 1.5
+    np.testing.assert_array_equal(calm.q[calm.time < 1.0], pushed.q[pushed.time < 1.0])  # nothing before it
+    with pytest.raises(InvalidParameter, match="contact plant"):
+        walk(robot, 1, push=(1.0, 1.1, (60.0, 0.0, 0.0)))
+    with pytest.raises(InvalidParameter, match="push force"):
+        walk(robot, 1, plant="contact-planar", push=(1.0, 1.1, (float("nan"), 0.0, 0.0)))
+    r = run_cli("walk", "--steps", "1", "--push", "1,0.1,60,0,0", "--plant", "contact-planar", "--judge", "sagittal",
+                "--out", str(tmp_path / "p"))
+    assert r.returncode == 1 and "pushed with (60, 0, 0) N from t = 1 s to 1.1 s (6 N s)" in r.stdout, r.stdout
+    for bad, words in (("1,0,5,0,0", "argument --push"), ("1,0.1,5", "argument --push"), ("1,0.1,5,0,0", "--plant")):
+        r = run_cli("walk", "--push", bad, "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_the_sweep_takes_the_same_gait_and_push_parameters():
+    samples = expand({"step_length": [0.1, 0.12], "push": [[1.0, 0.1, 12.0, 0.0, 0.0]]},
+                     fixed={"plant": "contact-planar"})
+    assert len(samples) == 2
+    assert gait_values(samples[0]) == {"stride": 0.2}
+    assert push_value(samples[0]) == (1.0, 1.1, (12.0, 0.0, 0.0))
+    with pytest.raises(InvalidParameter, match="both stride and step_length"):
+        expand({"step_length": [0.1], "stride": [0.2]})
+    with pytest.raises(InvalidParameter, match="push"):
+        expand({"push": [[1.0, 0.1, 12.0]]})
+
+
+def test_the_readme_names_every_sweep_parameter():
+    import re
+    from pathlib import Path
+
+    from biped_pin.study.sweep import PARAMETERS
+
+    text = Path(__file__).resolve().parents[1].joinpath("README.md").read_text(encoding="utf-8")
+    para = text[text.index("Parameters: gait"):].split("Each row reports")[0]
+    assert set(re.findall(r"`(\w+)`", para)) == set(PARAMETERS)
