@@ -70,6 +70,8 @@ _EXPORTS: dict[str, str] = {
     "plan": "biped_pin.gait.engine",
     "expand": "biped_pin.study.sweep",
     "sweep": "biped_pin.study.sweep",
+    "largest_push": "biped_pin.study.push_limit",
+    "PushLimit": "biped_pin.study.push_limit",
     "WalkGait": "biped_pin.gait.params",
     "WalkLog": "biped_pin.gait.log",
     "walk": "biped_pin.gait.engine",

@@ -43,6 +43,12 @@ def test_ds_duration_sets_a_floating_robot_s_double_support_and_is_refused_for_t
     assert [T for label, T in full if label == "ds"] == pytest.approx([2.0] * 3, abs=0.011)
     assert [T for label, T in short if label == "ds"] == pytest.approx([1.0] * 3, abs=0.011)
     assert [x for x in full if x[0] != "ds"] == [x for x in short if x[0] != "ds"]
+    ends = timing(WalkGait(stride=g.stride, ds_duration=1.0, first_ds=0.5, last_ds=3.0, cog_bound=g.cog_bound))
+    assert [T for label, T in ends if label == "ds"] == pytest.approx([0.5, 1.0, 3.0], abs=0.011)
+    r = run_cli("walk", "--first-ds", "0.5", "--out", str(tmp_path / "f"))
+    assert r.returncode == 2 and "argument --first-ds" in r.stderr and "instantaneously" in r.stderr
+    with pytest.raises(InvalidParameter, match="first_ds"):
+        WalkGait(first_ds=0.0)
 
 
 def test_a_push_acts_at_its_time_and_is_refused_where_no_plant_takes_it(robot, tmp_path):
@@ -87,3 +93,19 @@ def test_the_readme_names_every_sweep_parameter():
     text = Path(__file__).resolve().parents[1].joinpath("README.md").read_text(encoding="utf-8")
     para = text[text.index("Parameters: gait"):].split("Each row reports")[0]
     assert set(re.findall(r"`(\w+)`", para)) == set(PARAMETERS)
+
+
+def test_the_largest_push_is_found_by_bisection_at_the_edge_the_scan_found(robot):
+    """docs/contact.md scanned every whole newton: computed torque on the 2-step walk in
+    contact-planar survives 12 N forward for 0.1 s from t = 1 s and lifts at 13 N. The
+    bisection (8 walks, 16 fails, 12 walks, 14 and 13 fail) lands on the same edge."""
+    from biped_pin import largest_push
+
+    lim = largest_push(robot, (1.0, 0.0, 0.0), criteria=SAGITTAL)
+    assert (lim.survived, lim.failed) == (12.0, 13.0)
+    assert lim.impulse == pytest.approx(1.2) and lim.failure.startswith("lifts (right sole")
+    assert [f for f, _ in lim.tried] == [0.0, 8.0, 16.0, 12.0, 14.0, 13.0]
+    with pytest.raises(InvalidParameter, match="direction"):
+        largest_push(robot, (0.0, 0.0, 0.0))
+    with pytest.raises(InvalidParameter, match="resolution"):
+        largest_push(robot, resolution=0.0)

@@ -71,6 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--ds-duration", type=positive_float,
                    help="double-support duration [s] at each change of support (floating bases; default 2); "
                         "the thesis robot changes support instantaneously")
+    p.add_argument("--first-ds", type=positive_float,
+                   help="the first double support [s] (the weight onto the first stance foot; default --ds-duration)")
+    p.add_argument("--last-ds", type=positive_float,
+                   help="the last double support [s] (the weight back onto both feet; default --ds-duration)")
     length = p.add_mutually_exclusive_group()
     length.add_argument("--step-length", type=positive_float,
                         help="footprint spacing: how far each step moves the robot [m] (default 0.15 for the thesis "

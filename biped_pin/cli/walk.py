@@ -48,12 +48,15 @@ def walk_verb(args: argparse.Namespace) -> int:
     if args.push is not None and args.plant not in ("contact-planar", "contact-3d"):
         usage(f"argument --push: a push needs a MuJoCo contact plant (--plant contact-planar or contact-3d), not "
               f"{args.plant or 'the default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
-    if args.ds_duration is not None and robot.base == "welded":
-        usage(f"argument --ds-duration: the {args.robot} robot's planner changes support instantaneously (the "
-              "thesis's), it has no double support")
+    for flag, value in (("--ds-duration", args.ds_duration), ("--first-ds", args.first_ds),
+                        ("--last-ds", args.last_ds)):
+        if value is not None and robot.base == "welded":
+            usage(f"argument {flag}: the {args.robot} robot's planner changes support instantaneously (the "
+                  "thesis's), it has no double support")
     stride = 2 * args.step_length if args.step_length is not None else args.stride
     given = {k: v for k, v in (("duration", args.duration), ("stride", stride), ("apex_height", args.apex),
-                               ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration))
+                               ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration),
+                               ("first_ds", args.first_ds), ("last_ds", args.last_ds))
              if v is not None}
     gait = replace(default_gait(robot), **given)
     plan_dt = args.dt if robot.base == "welded" else 0.01

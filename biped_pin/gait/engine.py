@@ -44,7 +44,9 @@ MAX_WALK_SAMPLES = 5_000_000
 
 def walk_samples(n_steps: int, gait: WalkGait, dt: float) -> float:
     """How many samples a walk of ``n_steps`` logs at control period ``dt`` [s]."""
-    return (n_steps + 1) * (gait.duration + gait.ds_duration) / dt
+    ds = 0.0 if gait.ds_duration == 0 else gait.double_support("first") + gait.double_support("last") \
+        + n_steps * gait.ds_duration
+    return ((n_steps + 1) * gait.duration + ds) / dt
 
 
 MIN_GRAVITY = 0.1  # [m/s^2] below it a walk has no ground reaction to speak of

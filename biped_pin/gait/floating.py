@@ -97,9 +97,9 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
     com = pin.centerOfMass(m, d, b.q0).copy()
     com[2] = h
 
-    def ds(to_com: Array, state: int) -> None:
+    def ds(to_com: Array, state: int, which: str) -> None:
         nonlocal t0, com
-        T = gait.ds_duration
+        T = gait.double_support(which)
         starts.append((state, "ds", "ds", t0))
         for tk in np.arange(0, T, dt):
             w = line(np.array([tk]), T, 0.0, 1.0)[0][0]
@@ -117,14 +117,14 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
         if n_state > 0:
             machine.advance(t0)
         if state == 0 and n_state == 0:
-            ds(np.array([sole[stance].translation[0] - a, sole[stance].translation[1], h]), state)
+            ds(np.array([sole[stance].translation[0] - a, sole[stance].translation[1], h]), state, "first")
         elif state == 0:
             mid = 0.5 * (sole["right"].translation + sole["left"].translation)
-            ds(np.array([mid[0], mid[1], h]), state)
+            ds(np.array([mid[0], mid[1], h]), state, "last")
         elif state in SWAP_STATES:
             stance = "left" if stance == "right" else "right"
             nxt = sole[stance].translation
-            ds(np.array([nxt[0] - a, nxt[1], h]), state)
+            ds(np.array([nxt[0] - a, nxt[1], h]), state, "middle")
         else:
             kind, leg = STEP_STATES[state]
             swing = "left" if stance == "right" else "right"

@@ -25,6 +25,9 @@ class WalkGait:
             both ends. 0 is the thesis's instantaneous change of base (its
             robot only); a floating-base robot needs > 0 to carry its CoM from
             one foot to the other.
+        first_ds, last_ds: The first and the last double support [s] (the weight
+            shifted onto the first stance foot, and back onto both at the end);
+            ``ds_duration`` when None. Floating-base robots.
         com_drop: The CoM lowered from standing for walking [m] (floating-base
             robots: the knees more bent, away from the straight-leg singularity).
         cog_bound: Bound |u| on the planned CoG acceleration of section 3.4
@@ -38,6 +41,8 @@ class WalkGait:
     ds_duration: float = 0.0
     com_drop: float = 0.05
     cog_bound: float = 1.0
+    first_ds: float | None = None
+    last_ds: float | None = None
 
     def __post_init__(self) -> None:
         check_fields(self, ("duration", "stride", "apex_height", "lateral_shift", "cog_bound"), "gait", InvalidParameter)
@@ -45,6 +50,16 @@ class WalkGait:
         for name in ("ds_duration", "com_drop"):
             if getattr(self, name) < 0:
                 raise InvalidParameter(f"gait {name} = {getattr(self, name)!r}, expected a finite number >= 0")
+        for name in ("first_ds", "last_ds"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                                  or v <= 0):
+                raise InvalidParameter(f"gait {name} = {v!r}, expected a finite number > 0 [s] or None")
+
+    def double_support(self, which: str) -> float:
+        """The duration [s] of the ``"first"``, a ``"middle"`` or the ``"last"`` double support."""
+        v = {"first": self.first_ds, "last": self.last_ds}.get(which)
+        return self.ds_duration if v is None else float(v)
 
     @property
     def advance(self) -> float:

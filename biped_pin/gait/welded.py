@@ -108,9 +108,10 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
         InvalidParameter: A gait with double supports (the welded base has none).
         UnreachableStep, UnreachableTarget: The gait asks more than the legs reach.
     """
-    if gait.ds_duration != 0:
-        raise InvalidParameter(f"gait.ds_duration = {gait.ds_duration} s: the thesis robot's welded base changes "
-                               "support instantaneously, expected 0")
+    if gait.ds_duration != 0 or gait.first_ds is not None or gait.last_ds is not None:
+        raise InvalidParameter(f"gait.ds_duration = {gait.ds_duration} s, first_ds = {gait.first_ds}, last_ds = "
+                               f"{gait.last_ds}: the thesis robot's welded base changes support instantaneously, "
+                               "expected 0, None and None")
     k_fb, l_obs = _gains(pendulum, tuple(poles), tuple(observer_poles))
     z_cg = float(task_position(robot.q0)[2])
     steps = [(st, *STEP_STATES[st]) for st in machine.sequence() if st in STEP_STATES]

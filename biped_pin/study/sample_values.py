@@ -7,7 +7,7 @@ from typing import Any
 
 from biped_pin.errors import InvalidParameter
 
-GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift", "ds_duration", "step_length")
+GAIT_KEYS = ("duration", "stride", "apex_height", "lateral_shift", "ds_duration", "first_ds", "last_ds", "step_length")
 """The sample parameters that set the gait: :class:`~biped_pin.gait.params.WalkGait`'s fields [s, m],
 and ``step_length`` [m], the footprint spacing (half the stride)."""
 

@@ -107,7 +107,8 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     from biped_pin.gait.params import FLOATING_GAIT, WalkGait
 
     gait = WalkGait() if sample.get("robot", "thesis") == "thesis" else FLOATING_GAIT
-    gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in ("duration", "stride", "ds_duration")})
+    timing = ("duration", "stride", "ds_duration", "first_ds", "last_ds")
+    gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
     n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]))
     if n > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
