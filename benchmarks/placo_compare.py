@@ -1,6 +1,6 @@
 """Our LIPM planners side by side with PlaCo's, on the same supports, timing and CoM height.
 
-    python benchmarks/placo_compare.py [--out docs/figures] [--walk]
+    python benchmarks/placo_compare.py [--out docs/figures] [--walk] [--steps] [--case FILE]
 
 PlaCo (``placo`` from PyPI) pins its own Pinocchio (3.8 today, against the product's
 4.1), so it runs in an environment of its own: the first run creates ``.venv-placo``
@@ -84,21 +84,24 @@ def placo_python() -> Path:
     return py
 
 
-def talos_supports(n_steps: int = 4, length: float = 0.2, ss: float = 1.0, ds: float = 0.4):
-    """Talos legs' standing feet, a straight walk and its supports; the LIPM height [m]."""
+def talos_supports(n_steps: int = 4, length: float = 0.2, ss: float = 1.0, ds: float = 0.4, robot: str = "talos_legs",
+                   first_ds: float = 2.0):
+    """A robot's standing feet (Talos legs' by default), a straight walk of ``n_steps`` of
+    ``length`` [m] at ``ss`` / ``ds`` [s] single and double supports after ``first_ds`` [s]
+    standing, and its supports; the LIPM height [m]."""
     import pinocchio as pin
 
     from biped_pin import load_robot
     from biped_pin.planners.footsteps import Footstep, straight, timeline
     from biped_pin.robot.pendulum import com_height
 
-    b = load_robot("talos_legs")
+    b = load_robot(robot)
     d = b.model.createData()
     pin.framesForwardKinematics(b.model, d, b.q0)
     feet = {leg: d.oMf[b.model.getFrameId(b.sole_frame(leg))].translation for leg in ("right", "left")}
     right, left = Footstep("right", *feet["right"][:2]), Footstep("left", *feet["left"][:2])
     sup = timeline(right, left, straight(right, left, n_steps, length), ss, ds, b.support_polygon("right"),
-                   b.support_polygon("left"), first_ds=2.0)
+                   b.support_polygon("left"), first_ds=first_ds)
     return b, sup, com_height(b) - 0.05
 
 
@@ -137,8 +140,17 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "docs" / "figures"), help="where the figure goes")
     ap.add_argument("--repeat", type=int, default=5, help="timing repetitions (medians)")
+    ap.add_argument("--case", help="a JSON file of talos_supports' arguments (robot, n_steps, length, ss, ds, "
+                                   "first_ds) instead of the default case")
+    ap.add_argument("--steps", action="store_true",
+                    help="time the QP's sparse and dense forms and PlaCo at QP steps of 50, 20, 10 and 5 ms instead")
     args = ap.parse_args(argv)
-    b, sup, h = talos_supports()
+    case = json.loads(Path(args.case).read_text(encoding="utf-8")) if args.case else {}
+    b, sup, h = talos_supports(**case)
+    if args.case:
+        print(f"case {args.case}: {case}")
+    if args.steps:
+        return step_table(sup, h, max(1, min(args.repeat, 3)))
     dt = 0.05
     T = sup[-1].end
     t = np.arange(0, T, 0.01)
@@ -167,6 +179,36 @@ def main(argv=None) -> int:
     for r in rows:
         print(f"{r[0]:<16}{r[1]:>18.2f}{r[2]:>20.1f}{r[3]:>22.3f}{r[4]:>24.2f}{r[5]:>24.2f}")
     _figure(Path(args.out) / "planners_talos.png", t, sup, ours, prev, pc)
+    return 0
+
+
+def step_table(sup, h, repeat: int) -> int:
+    """Seconds to plan the case at each QP step: ours sparse (OSQP), ours dense (DAQP; not
+    at 5 ms, where it takes minutes), PlaCo (its own clock, from building its problem to
+    its solution, as ours); medians of ``repeat``, and ratios to PlaCo in the same run."""
+    from biped_pin.planners.lipm_mpc import ZMP_MARGIN, plan_lipm, resample
+
+    T = sup[-1].end
+    t = np.arange(0, T, 0.005)
+    print("| QP step [ms] | ours, sparse [s] | ours, dense [s] | PlaCo [s] | sparse / PlaCo | dense / PlaCo "
+          "| max CoM difference sparse - dense [m] |")
+    print("|---|---|---|---|---|---|---|")
+    for dt in (0.05, 0.02, 0.01, 0.005):
+        sparse, dense, placo = [], [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            a = plan_lipm(sup, h, dt=dt)
+            sparse.append(time.perf_counter() - t0)
+            if dt >= 0.01:
+                t0 = time.perf_counter()
+                d = plan_lipm(sup, h, dt=dt, solver="dense")
+                dense.append(time.perf_counter() - t0)
+            placo.append(run_placo(sup, h, dt, ZMP_MARGIN, t)["seconds"])
+        ps, pp = float(np.median(sparse)), float(np.median(placo))
+        pd = float(np.median(dense)) if dense else float("nan")
+        diff = np.abs(resample(a, t).com - resample(d, t).com).max() if dense else float("nan")
+        print(f"| {dt * 1e3:g} | {ps:.3f} | {pd:.3f} | {pp:.3f} | {ps / pp:.3f} | {pd / pp:.3f} | {diff:.1e} |",
+              flush=True)
     return 0
 
 

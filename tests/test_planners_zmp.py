@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from biped_pin.errors import InfeasiblePlan, InvalidParameter
+from biped_pin.errors import InfeasiblePlan, InvalidDesign, InvalidParameter
 from biped_pin.planners.footsteps import Footstep, side_steps, straight, timeline, to_target
 from biped_pin.planners.lipm_mpc import plan_lipm, preview_plan, resample
 from biped_pin.planners.preview import KAJITA, cart_table, preview_gains, preview_track
@@ -181,3 +181,17 @@ def test_the_preview_gains_are_the_optimal_ones():
     law_u = np.diff(law.state[:, 2])[:n] / dt  # the held jerk of each period
     scale = np.abs(optimal_u).max()
     assert np.abs(law_u - optimal_u).max() < 3e-3 * scale
+
+
+@pytest.mark.parametrize("dt", [0.05, 0.02])
+def test_the_sparse_qp_is_the_dense_qp(dt):
+    """The sparse form (states as variables, OSQP with its active-set polish) and the dense
+    one (the jerks only, DAQP) minimise the same objective under the same constraints: the
+    same plan, to 1e-8 m (measured 1e-11 on this case), at two step sizes."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.2), 0.3, 0.1, SOLE)
+    dense, sparse = plan_lipm(sup, 0.85, dt=dt, solver="dense"), plan_lipm(sup, 0.85, dt=dt)
+    np.testing.assert_allclose(sparse.com, dense.com, atol=1e-8)
+    np.testing.assert_allclose(sparse.zmp, dense.zmp, atol=1e-8)
+    np.testing.assert_allclose(sparse.jerk, dense.jerk, atol=1e-4)  # [m/s^3]: jerks of tens
+    with pytest.raises(InvalidDesign, match="solver"):
+        plan_lipm(sup, 0.85, solver="guess")
