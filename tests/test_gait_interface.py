@@ -109,3 +109,31 @@ def test_the_largest_push_is_found_by_bisection_at_the_edge_the_scan_found(robot
         largest_push(robot, (0.0, 0.0, 0.0))
     with pytest.raises(InvalidParameter, match="resolution"):
         largest_push(robot, resolution=0.0)
+
+
+def test_timing_and_push_that_cannot_act_are_refused_before_any_walk(robot, tmp_path):
+    """A push that starts after the walk's end would never act; a floating robot's double
+    support must be a whole number of its 0.01 s plan steps; the sweep refuses the same at
+    parse time, and a thesis sample with double supports or a push without a contact plant."""
+    with pytest.raises(InvalidParameter, match="would never act"):
+        walk(robot, 1, plant="contact-planar", push=(50.0, 51.0, (500.0, 0.0, 0.0)))
+    talos = load_robot("talos_legs")
+    g = default_gait(talos)
+    with pytest.raises(InvalidParameter, match="last_ds = 1.005 s is not a whole number"):
+        walk(talos, 1, WalkGait(stride=g.stride, ds_duration=2.0, last_ds=1.005, cog_bound=g.cog_bound))
+    for args, words in ((["--steps", "1", "--plant", "contact-planar", "--push", "50,1,500,0,0"], "argument --push"),
+                        (["--robot", "talos_legs", "--ds-duration", "0.015"], "argument --ds-duration"),
+                        (["--robot", "talos_legs", "--first-ds", "0.0001"], "argument --first-ds")):
+        r = run_cli("walk", *args, "--out", str(tmp_path / "x"))
+        assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert not (tmp_path / "x").exists()
+    for space, words in (({"push": [[50.0, 1.0, 500.0, 0.0, 0.0]], "plant": ["contact-planar"]}, "never act"),
+                         ({"ds_duration": [0.5]}, "instantaneously"),
+                         ({"push": [[1.0, 0.1, 10.0, 0.0, 0.0]]}, "contact plant"),
+                         ({"robot": ["talos_legs"], "ds_duration": [0.015]}, "whole number")):
+        with pytest.raises(InvalidParameter, match=words):
+            expand(space)
+    from biped_pin import largest_push
+
+    with pytest.raises(InvalidParameter, match="sets the walk's push itself"):
+        largest_push(robot, push=(1.0, 1.1, (1.0, 0.0, 0.0)))

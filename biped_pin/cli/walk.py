@@ -14,7 +14,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     """Walk any registry robot; write its log (npz, csv), figures and replay."""
     from dataclasses import replace
 
-    from biped_pin.gait.engine import MAX_WALK_SAMPLES, default_gait, walk, walk_samples
+    from biped_pin.gait.engine import FLOATING_PLAN_DT, MAX_WALK_SAMPLES, default_gait, walk, walk_samples
     from biped_pin.gait.params import steps_for_distance
     from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
     from biped_pin.gait.verdict import Criteria
@@ -59,10 +59,13 @@ def walk_verb(args: argparse.Namespace) -> int:
                                ("first_ds", args.first_ds), ("last_ds", args.last_ds))
              if v is not None}
     gait = replace(default_gait(robot), **given)
-    plan_dt = args.dt if robot.base == "welded" else 0.01
-    for what, T in (("single-support duration", gait.duration), ("double-support duration", gait.ds_duration)):
+    plan_dt = args.dt if robot.base == "welded" else FLOATING_PLAN_DT
+    for flag, T in (("--duration", gait.duration), ("--ds-duration", gait.ds_duration),
+                    ("--first-ds", gait.double_support("first")), ("--last-ds", gait.double_support("last"))):
         if T > 0 and (abs(round(T / plan_dt) * plan_dt - T) > 1e-9 * T or plan_dt > T):
-            usage(f"argument --dt: {plan_dt} s does not divide the {what} {T} s")
+            if robot.base == "welded":
+                usage(f"argument --dt: {plan_dt} s does not divide the single-support duration {T} s")
+            usage(f"argument {flag}: {T} s is not a whole number of the {args.robot} robot's {plan_dt} s plan steps")
     if args.distance is not None:
         if args.distance < gait.advance:
             usage(f"argument --distance: {args.distance} m is shorter than one step ({gait.advance} m)")
@@ -82,8 +85,12 @@ def walk_verb(args: argparse.Namespace) -> int:
     controller = args.controller or "ct"
     samples = walk_samples(n, gait, args.dt)
     if samples > MAX_WALK_SAMPLES:  # before the walk's phases are even listed
-        usage(f"arguments --steps/--duration/--dt: {n} steps ({n + 1} phases of {gait.duration} s) at {args.dt} s make "
-              f"{samples:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
+        what = "--steps/--duration/--dt" + ("" if robot.base == "welded" else "/--ds-duration/--first-ds/--last-ds")
+        usage(f"arguments {what}: {n} steps, {samples * args.dt:.3g} s of walk at {args.dt} s make {samples:.3g} "
+              f"samples, more than {MAX_WALK_SAMPLES:.0e}")
+    if args.push is not None and args.push[0] >= samples * args.dt:
+        usage(f"argument --push: it starts at {args.push[0]:g} s and the walk ends at {samples * args.dt:.3g} s; "
+              "expected a start within the walk")
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")

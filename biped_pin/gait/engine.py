@@ -32,6 +32,7 @@ from biped_pin.robot.pendulum import derived_pendulum
 from biped_pin.sim.factory import default_plant, get_plant
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.plant import PlannedPhase, Plant
+from biped_pin.sim.push import check_push
 
 MAX_STEPS = 200
 """The most steps one walk takes unless ``max_steps`` says otherwise (a thesis
@@ -40,6 +41,36 @@ step at 1 kHz logs about 2.4 MB; 200 steps about 0.5 GB)."""
 MAX_WALK_SAMPLES = 5_000_000
 """The most samples one walk logs ((n_steps + 1) phases of single plus double support at
 ``dt``; about 6 GB of log), checked before any work."""
+
+
+FLOATING_PLAN_DT = 0.01
+"""[s] a floating robot's plan step (its references interpolated to the control period)."""
+
+
+def check_double_supports(gait: WalkGait, step: float = FLOATING_PLAN_DT) -> None:
+    """A floating robot's double supports, each a whole number of plan steps of ``step`` [s].
+
+    Raises:
+        InvalidParameter: One is not.
+    """
+    for name, T in (("ds_duration", gait.ds_duration), ("first_ds", gait.double_support("first")),
+                    ("last_ds", gait.double_support("last"))):
+        if T > 0 and (abs(round(T / step) * step - T) > 1e-9 * T or step > T):
+            raise InvalidParameter(f"gait {name} = {T} s is not a whole number of the plan's {step} s steps")
+
+
+def check_push_time(push, n_steps: int, gait: WalkGait, dt: float):
+    """The push checked (:func:`biped_pin.sim.push.check_push`) and starting within the walk.
+
+    Raises:
+        InvalidParameter: A bad push, or one that starts at or after the walk's end (it would never act).
+    """
+    pushed = check_push(push)
+    end = walk_samples(n_steps, gait, dt) * dt
+    if pushed is not None and pushed[0] >= end:
+        raise InvalidParameter(f"push from {pushed[0]:g} s: the walk ends at {end:.3g} s, so it would never act; "
+                               "expected a start within the walk")
+    return pushed
 
 
 def walk_samples(n_steps: int, gait: WalkGait, dt: float) -> float:
@@ -143,8 +174,11 @@ def walk(
     if walk_samples(n_steps, g, dt) > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"{n_steps + 1} phases of {g.duration + g.ds_duration} s at dt = {dt} s make "
                                f"{walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
+    if robot.base == "floating":
+        check_double_supports(g, FLOATING_PLAN_DT if plan_dt is None else plan_dt)
+    pushed = check_push_time(push, n_steps, g, dt)
     crit = Criteria() if criteria is None else criteria
-    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, push)
+    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, pushed)
     law: Controller | str = controller
     if robot.base == "welded":
         law = _thesis_law(robot, controller, motors)
@@ -207,7 +241,8 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
                              pend, poles, observer_poles, planner)
     else:
         pend = derived_pendulum(robot) if pendulum is None else pendulum  # type: ignore[arg-type]
-        phases = plan_floating(robot, machine, g, 0.01 if dt is None else dt, pend, poles, observer_poles, planner,
+        phases = plan_floating(robot, machine, g, FLOATING_PLAN_DT if dt is None else dt, pend, poles, observer_poles,
+                               planner,
                                footsteps)
     return phases, machine.transitions
 
@@ -231,5 +266,6 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
     return walk(robot, n, g, **kwargs)
 
 
-__all__ = ["CONTROLLERS", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits", "default_gait", "plan", "walk", "walk_samples",
+__all__ = ["CONTROLLERS", "FLOATING_PLAN_DT", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits", "check_double_supports",
+           "check_push_time", "default_gait", "plan", "walk", "walk_samples",
            "walk_to"]

@@ -68,6 +68,8 @@ def largest_push(robot, direction: Sequence[float] = (1.0, 0.0, 0.0), *, start: 
     from biped_pin.gait.engine import walk
     from biped_pin.sim.push import MAX_PUSH_FORCE
 
+    if "push" in walk_options:
+        raise InvalidParameter("largest_push sets the walk's push itself; expected no push= among the walk's options")
     d = np.asarray(direction, dtype=float)
     if d.shape != (3,) or not np.all(np.isfinite(d)) or np.linalg.norm(d) == 0:
         raise InvalidParameter(f"direction = {direction!r}, expected three finite numbers, not all zero")

@@ -102,16 +102,29 @@ def _check_value(name: str, value: Any) -> None:
 
 
 def _check_size(sample: Mapping[str, Any]) -> None:
-    """A sample's walk logs no more than a walk accepts (before any walk runs)."""
-    from biped_pin.gait.engine import MAX_WALK_SAMPLES, walk_samples
+    """A sample's walk logs no more than a walk accepts, its double supports and its push are
+    ones its robot and plant take (before any walk runs).
+    """
+    from biped_pin.gait.engine import MAX_WALK_SAMPLES, check_double_supports, check_push_time, walk_samples
     from biped_pin.gait.params import FLOATING_GAIT, WalkGait
+    from biped_pin.sim.factory import CONTACT_PLANTS
 
-    gait = WalkGait() if sample.get("robot", "thesis") == "thesis" else FLOATING_GAIT
+    thesis = sample.get("robot", "thesis") == "thesis"
+    if thesis and any(k in sample for k in ("ds_duration", "first_ds", "last_ds")):
+        raise InvalidParameter(f"sample {dict(sample)}: the thesis robot changes support instantaneously; it takes no "
+                               "ds_duration, first_ds or last_ds")
+    if "push" in sample and sample.get("plant") not in CONTACT_PLANTS:
+        raise InvalidParameter(f"sample {dict(sample)}: a push needs a MuJoCo contact plant, plant = one of "
+                               f"{list(CONTACT_PLANTS)}")
+    gait = WalkGait() if thesis else FLOATING_GAIT
     timing = ("duration", "stride", "ds_duration", "first_ds", "last_ds")
     gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
+    if not thesis:
+        check_double_supports(gait)
     n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]))
     if n > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
+    check_push_time(push_value(sample), int(sample["n_steps"]), gait, float(sample["dt"]))
 
 
 MAX_SAMPLES = 100_000
