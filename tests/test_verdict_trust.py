@@ -224,10 +224,13 @@ def test_halving_the_mujoco_step_changes_no_verdict_and_moves_the_joints_little(
 
 
 def test_a_blow_up_of_a_floating_robot_in_3d_is_named_at_its_time(talos, tmp_path, monkeypatch):
-    """A NaN force on Talos's base from t = 1 s (a constructed blow-up): MuJoCo reports a bad
-    acceleration in the next MuJoCo step, and the walk is diverged then, the warning named."""
+    """A NaN force on Talos's base from t = 1 s (a constructed blow-up, set past the push's
+    own check, which refuses it): MuJoCo reports a bad acceleration in the next MuJoCo step,
+    and the walk is diverged then, the warning named."""
     monkeypatch.chdir(tmp_path)
-    log = walk(talos, 1, plant=FloatingContactPlant(push=(1.0, 2.0, (float("nan"), 0.0, 0.0))))
+    plant = FloatingContactPlant(push=(1.0, 2.0, (1.0, 0.0, 0.0)))
+    plant.push = (1.0, 2.0, (float("nan"), 0.0, 0.0))
+    log = walk(talos, 1, plant=plant)
     assert log.verdict == "diverged" and "mjWARN_BAD" in log.verdict_detail, log.verdict_line()
     assert 1.0 < log.verdict_time <= 1.0 + 1e-3 and log.time[-1] == pytest.approx(1.0)
     assert os.listdir(tmp_path) == []
