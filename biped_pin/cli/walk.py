@@ -14,7 +14,15 @@ def walk_verb(args: argparse.Namespace) -> int:
     """Walk any registry robot; write its log (npz, csv), figures and replay."""
     from dataclasses import replace
 
-    from biped_pin.gait.engine import FLOATING_PLAN_DT, MAX_WALK_SAMPLES, default_gait, walk, walk_samples
+    from biped_pin.errors import InvalidParameter
+    from biped_pin.gait.engine import (
+        FLOATING_PLAN_DT,
+        MAX_WALK_SAMPLES,
+        check_push_time,
+        default_gait,
+        walk,
+        walk_samples,
+    )
     from biped_pin.gait.params import steps_for_distance
     from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
     from biped_pin.gait.verdict import Criteria
@@ -38,7 +46,6 @@ def walk_verb(args: argparse.Namespace) -> int:
         usage(f"argument --controller: {args.controller!r}: a floating-base robot is tracked by contact-consistent "
               "computed torque, expected 'ct'")
     if args.plant is not None:
-        from biped_pin.errors import InvalidParameter
         from biped_pin.sim.factory import get_plant
 
         try:
@@ -88,9 +95,10 @@ def walk_verb(args: argparse.Namespace) -> int:
         what = "--steps/--duration/--dt" + ("" if robot.base == "welded" else "/--ds-duration/--first-ds/--last-ds")
         usage(f"arguments {what}: {n} steps, {samples * args.dt:.3g} s of walk at {args.dt} s make {samples:.3g} "
               f"samples, more than {MAX_WALK_SAMPLES:.0e}")
-    if args.push is not None and args.push[0] >= samples * args.dt:
-        usage(f"argument --push: it starts at {args.push[0]:g} s and the walk ends at {samples * args.dt:.3g} s; "
-              "expected a start within the walk")
+    try:
+        check_push_time(args.push, n, gait, args.dt)
+    except InvalidParameter as exc:
+        usage(f"argument --push: {exc}")
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")

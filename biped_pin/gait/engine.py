@@ -172,8 +172,8 @@ def walk(
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
     if walk_samples(n_steps, g, dt) > MAX_WALK_SAMPLES:
-        raise InvalidParameter(f"{n_steps + 1} phases of {g.duration + g.ds_duration} s at dt = {dt} s make "
-                               f"{walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
+        raise InvalidParameter(f"{n_steps} steps, {walk_samples(n_steps, g, dt) * dt:.3g} s of walk at dt = {dt} s, "
+                               f"make {walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
     if robot.base == "floating":
         check_double_supports(g, FLOATING_PLAN_DT if plan_dt is None else plan_dt)
     pushed = check_push_time(push, n_steps, g, dt)

@@ -38,5 +38,4 @@ def push_value(sample: Mapping[str, Any]):
     return check_push((v[0], v[0] + v[1], tuple(v[2:])))
 
 
-
 __all__ = ["GAIT_KEYS", "gait_values", "push_value"]
