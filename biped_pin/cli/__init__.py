@@ -64,21 +64,28 @@ def build_parser() -> argparse.ArgumentParser:
     how = p.add_mutually_exclusive_group()
     how.add_argument("--steps", type=positive_int, default=4, help="changes of base (default 4)")
     how.add_argument("--distance", type=nonnegative_float, help="walk towards a target this far ahead [m]")
-    p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid"], default=None,
-                   help="computed torque, PD, PD + gravity, PID (default ct)")
+    p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid", "wbc"], default=None,
+                   help="computed torque, PD, PD + gravity, PID (the thesis robot), or wbc: the torque-limited "
+                        "whole-body QP with DCM balance feedback (floating bases, on MuJoCo's floor, at the robot's "
+                        "walking pace by default; docs/control.md) (default ct)")
+    p.add_argument("--k-dcm", type=nonnegative_float, default=None,
+                   help="wbc's DCM feedback gain [1/s] (default 3; 0: no balance feedback)")
     p.add_argument("--dt", type=positive_float, default=1e-3, help="control period [s] (default 0.001)")
-    p.add_argument("--duration", type=positive_float, help="single-support duration [s] (default 2)")
+    p.add_argument("--duration", type=positive_float,
+                   help="single-support duration [s] (default 2; under wbc 0.6 for talos_legs, 0.5 for g1)")
     p.add_argument("--ds-duration", type=positive_float,
-                   help="double-support duration [s] at each change of support (floating bases; default 2); "
-                        "the thesis robot changes support instantaneously")
+                   help="double-support duration [s] at each change of support (floating bases; default 2, under "
+                        "wbc 0.2 for talos_legs, 0.1 for g1); the thesis robot changes support instantaneously")
     p.add_argument("--first-ds", type=positive_float,
-                   help="the first double support [s] (the weight onto the first stance foot; default --ds-duration)")
+                   help="the first double support [s] (the weight onto the first stance foot; default --ds-duration, "
+                        "0.5 under wbc)")
     p.add_argument("--last-ds", type=positive_float,
-                   help="the last double support [s] (the weight back onto both feet; default --ds-duration)")
+                   help="the last double support [s] (the weight back onto both feet; default --ds-duration, 0.5 "
+                        "under wbc)")
     length = p.add_mutually_exclusive_group()
     length.add_argument("--step-length", type=positive_float,
                         help="footprint spacing: how far each step moves the robot [m] (default 0.15 for the thesis "
-                             "robot, 0.1 for the others)")
+                             "robot, 0.1 for the others; under wbc 0.25 for talos_legs, 0.2 for g1)")
     length.add_argument("--stride", type=positive_float,
                         help="swing-foot travel per step, twice the step length [m] (default 0.3 for the thesis "
                              "robot, 0.2 for the others)")
@@ -100,9 +107,10 @@ def build_parser() -> argparse.ArgumentParser:
     feet.add_argument("--side-steps", type=side_step, metavar="M",
                       help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")
     feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
-    p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default="thesis",
+    p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default=None,
                    help="CoM planner: the thesis's pendulum (default), ZMP preview control (floating bases) or the "
-                        "ZMP-constrained LIPM QP (floating bases in both axes, the thesis robot sagittally)")
+                        "ZMP-constrained LIPM QP (floating bases in both axes, the thesis robot sagittally; the "
+                        "default under wbc)")
     p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
                    help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "
                         "planar criterion)")

@@ -42,9 +42,18 @@ def walk_verb(args: argparse.Namespace) -> int:
         usage(f"argument --steps: {args.steps} steps is more than {args.max_steps} (--max-steps raises the limit; "
               "a thesis step logs about 2.4 MB)")
     robot = load_robot(args.robot)
-    if robot.base == "floating" and args.controller not in (None, "ct"):
+    if robot.base == "floating" and args.controller not in (None, "ct", "wbc"):
         usage(f"argument --controller: {args.controller!r}: a floating-base robot is tracked by contact-consistent "
-              "computed torque, expected 'ct'")
+              "computed torque (ct) or the whole-body QP (wbc)")
+    if robot.base == "welded" and args.controller == "wbc":
+        usage("argument --controller: 'wbc' balances a floating base; the thesis robot's torso is held upright by its "
+              "plant, expected ct, pd, pdg or pid")
+    if args.k_dcm is not None and args.controller != "wbc":
+        usage("argument --k-dcm: the DCM gain is wbc's, expected --controller wbc")
+    if args.controller == "wbc":
+        if args.plant not in (None, "contact-3d"):
+            usage(f"argument --plant: {args.plant!r}: wbc balances on MuJoCo's floor, expected contact-3d")
+        args.plant = "contact-3d"
     if args.plant is not None:
         from biped_pin.sim.factory import get_plant
 
@@ -65,7 +74,7 @@ def walk_verb(args: argparse.Namespace) -> int:
                                ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration),
                                ("first_ds", args.first_ds), ("last_ds", args.last_ds))
              if v is not None}
-    gait = replace(default_gait(robot), **given)
+    gait = replace(default_gait(robot, args.controller or "ct"), **given)
     plan_dt = args.dt if robot.base == "welded" else FLOATING_PLAN_DT
     for flag, T in (("--duration", gait.duration), ("--ds-duration", gait.ds_duration),
                     ("--first-ds", gait.double_support("first")), ("--last-ds", gait.double_support("last"))):
@@ -103,10 +112,15 @@ def walk_verb(args: argparse.Namespace) -> int:
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")
     with stage as folder:  # main takes the first signal only: a second cannot cut the clean-up the first started
-        log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
+        plant = args.plant
+        if args.k_dcm is not None:
+            from biped_pin.sim.contact_floating import FloatingContactPlant
+
+            plant = FloatingContactPlant(args.friction, push=args.push, k_dcm=args.k_dcm)
+        log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
-                   planner=getattr(args, "planner", "thesis"), footsteps=footsteps, max_steps=args.max_steps,
-                   push=args.push)
+                   planner=args.planner, footsteps=footsteps, max_steps=args.max_steps,
+                   push=None if args.k_dcm is not None else args.push)
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))
@@ -220,7 +234,7 @@ def _footsteps(args, robot):
         return None
     if robot.base == "welded":
         usage("arguments --side-steps/--to: the thesis robot walks straight ahead, sagittally")
-    if getattr(args, "planner", "thesis") == "thesis":
+    if (args.planner or ("mpc" if args.controller == "wbc" else "thesis")) == "thesis":
         usage("arguments --side-steps/--to need --planner preview or mpc")
     import pinocchio as pin
 

@@ -21,7 +21,7 @@ from biped_pin.control.base import Controller
 from biped_pin.errors import InvalidParameter
 from biped_pin.gait.floating import plan_floating
 from biped_pin.gait.log import WalkLog
-from biped_pin.gait.params import FLOATING_GAIT, WalkGait, steps_for_distance
+from biped_pin.gait.params import BALANCED_GAITS, FLOATING_GAIT, WalkGait, steps_for_distance
 from biped_pin.gait.record import build_log
 from biped_pin.gait.state_machine import StepStateMachine
 from biped_pin.gait.verdict import Criteria, Limits
@@ -84,12 +84,43 @@ MIN_GRAVITY = 0.1  # [m/s^2] below it a walk has no ground reaction to speak of
 MIN_MASS = 0.1  # [kg] the lightest robot a walk takes
 
 CONTROLLERS = ("ct", "pd", "pdg", "pid")
-"""Short names of the tracking laws (computed torque, PD, PD + gravity, PID)."""
+"""Short names of the thesis robot's tracking laws (computed torque, PD, PD + gravity, PID)."""
+
+FLOATING_CONTROLLERS = ("ct", "wbc")
+"""A floating robot's laws: contact-consistent computed torque tracking the plan
+(:mod:`biped_pin.control.whole_body`), or the torque-limited whole-body QP with the DCM
+stabiliser on the measured state (:mod:`biped_pin.control.balance`; MuJoCo's floor)."""
 
 
-def default_gait(robot: Biped) -> WalkGait:
-    """Table 4.2's gait for the thesis robot; :data:`FLOATING_GAIT` for a floating base."""
-    return WalkGait() if robot.base == "welded" else FLOATING_GAIT
+def default_gait(robot: Biped, controller: str = "ct") -> WalkGait:
+    """Table 4.2's gait for the thesis robot; for a floating base, :data:`FLOATING_GAIT`
+    (the slow walk computed torque holds) or, under ``controller="wbc"``, the robot's
+    walking pace (:data:`~biped_pin.gait.params.BALANCED_GAITS`; a robot outside the
+    registry gets :data:`FLOATING_GAIT`).
+    """
+    if robot.base == "welded":
+        return WalkGait()
+    return BALANCED_GAITS.get(robot.name, FLOATING_GAIT) if controller == "wbc" else FLOATING_GAIT
+
+
+def check_floating_law(controller, plant) -> str:
+    """The floating robot's law by its short name, and its plant's name (``plant`` None:
+    the law's default, ``"constrained"`` for ct, ``"contact-3d"`` for wbc).
+
+    Raises:
+        InvalidParameter: An unknown law, or wbc in a plant other than MuJoCo's floor.
+    """
+    if not isinstance(controller, str) or controller not in FLOATING_CONTROLLERS:
+        raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by one of "
+                               f"{list(FLOATING_CONTROLLERS)} (contact-consistent computed torque, the whole-body "
+                               "QP with the DCM stabiliser)")
+    if plant is None:
+        return "contact-3d" if controller == "wbc" else "constrained"
+    name = plant if isinstance(plant, str) else str(getattr(plant, "name", plant))
+    if controller == "wbc" and name != "contact-3d":
+        raise InvalidParameter(f"controller 'wbc' with plant {name!r}: the whole-body QP balances on the measured "
+                               "state of a real floor, expected plant 'contact-3d'")
+    return name
 
 
 def walk(
@@ -108,7 +139,7 @@ def walk(
     progress: Callable[[int, int], None] | None = None,
     max_steps: int = MAX_STEPS,
     criteria: Criteria | None = None,
-    planner: str = "thesis",
+    planner: str | None = None,
     footsteps: Sequence | None = None,
     push=None,
 ) -> WalkLog:
@@ -120,10 +151,12 @@ def walk(
             has n_steps + 1 single supports: a first step from the standing
             posture, n_steps - 1 middle steps, and a final step back to it.
         gait: The walk's parameters (:func:`default_gait` when omitted).
-        controller: A law, or the short name of a default one (:data:`CONTROLLERS`).
+        controller: A law, or the short name of a default one (:data:`CONTROLLERS` for the
+            thesis robot, :data:`FLOATING_CONTROLLERS` for a floating base).
         plant: The simulated robot: a name of :data:`biped_pin.sim.factory.PLANTS`
             or a plant; the robot's default (``"welded"`` for the thesis robot,
-            ``"constrained"`` for a floating base) when omitted.
+            ``"constrained"`` for a floating base, ``"contact-3d"`` under ``"wbc"``) when
+            omitted. ``FloatingContactPlant(k_dcm=...)`` sets the stabiliser's gain.
         motors: The actuators (Table 4.1 for the thesis robot when omitted).
         push: ``(start [s], end [s], (fx, fy, fz) [N])``, a world force on the base (the thesis
             robot's torso) over that time of the walk; a MuJoCo contact plant named in ``plant``.
@@ -141,6 +174,7 @@ def walk(
         planner: The CoM planner: ``"thesis"`` (the spring-foot pendulum of section 3.4),
             or, for a floating base, ``"preview"`` (Kajita's ZMP preview control) or
             ``"mpc"`` (the LIPM QP with the ZMP held in the supports); docs/planners.md.
+            When omitted, ``"mpc"`` under ``"wbc"`` (continuous walking), else ``"thesis"``.
         footsteps: For a floating base with a LIPM planner, the footsteps
             (:mod:`biped_pin.planners.footsteps`: side steps, a walk to a target pose),
             one per single support: ``n_steps + 1`` of them.
@@ -168,7 +202,14 @@ def walk(
         raise InvalidParameter(f"{robot.name}: gravity {gravity:.3g} m/s^2 and mass {robot.mass:.3g} kg; a walk needs "
                                f"gravity >= {MIN_GRAVITY} m/s^2 and a robot of >= {MIN_MASS} kg (with neither, no "
                                "ground reaction or ZMP exists)")
-    g = default_gait(robot) if gait is None else gait
+    if robot.base == "floating":
+        named = check_floating_law(controller, plant)
+        plant = named if plant is None else plant
+    elif not isinstance(controller, Controller) and controller not in CONTROLLERS:
+        raise InvalidParameter(f"controller = {controller!r}, expected one of {list(CONTROLLERS)} or a Controller")
+    if planner is None:
+        planner = "mpc" if controller == "wbc" else "thesis"
+    g = default_gait(robot, controller if isinstance(controller, str) else "ct") if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
     if walk_samples(n_steps, g, dt) > MAX_WALK_SAMPLES:
@@ -183,11 +224,8 @@ def walk(
     if robot.base == "welded":
         law = _thesis_law(robot, controller, motors)
         name = law.name
-    elif controller != "ct":
-        raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by "
-                               "contact-consistent computed torque, expected 'ct'")
     else:
-        name = "computed torque"
+        name = "computed torque" if controller == "ct" else "whole-body QP + DCM"
     if plan_dt is None and robot.base == "welded":
         plan_dt = dt  # the thesis robot's references are sampled at the control period
     phases, transitions = plan(robot, n_steps, g, dt=plan_dt, pendulum=pendulum,
@@ -261,11 +299,12 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
     """Walk towards a target ``distance`` [m] ahead, Fig. 4.12: as many whole steps
     as fit before it (a target is not walked into; the remainder is < one step).
     """
-    g = default_gait(robot) if gait is None else gait
+    law = kwargs.get("controller", "ct")
+    g = default_gait(robot, law if isinstance(law, str) else "ct") if gait is None else gait
     n, _ = steps_for_distance(distance, g)
     return walk(robot, n, g, **kwargs)
 
 
-__all__ = ["CONTROLLERS", "FLOATING_PLAN_DT", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits", "check_double_supports",
-           "check_push_time", "default_gait", "plan", "walk", "walk_samples",
-           "walk_to"]
+__all__ = ["CONTROLLERS", "FLOATING_CONTROLLERS", "FLOATING_PLAN_DT", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits",
+           "check_double_supports", "check_floating_law", "check_push_time", "default_gait", "plan", "walk",
+           "walk_samples", "walk_to"]

@@ -78,6 +78,17 @@ supports, and half the thesis's bound on the CoG acceleration (with 1, the
 saturated start of the plan puts the ZMP 22 mm (Talos) and 38 mm (G1) past the heel, measured)."""
 
 
+BALANCED_GAITS: dict[str, WalkGait] = {
+    "talos_legs": WalkGait(duration=0.6, stride=0.5, ds_duration=0.2, first_ds=0.5, last_ds=0.5, cog_bound=0.5),
+    "g1": WalkGait(duration=0.5, stride=0.4, ds_duration=0.1, first_ds=0.5, last_ds=0.5, cog_bound=0.5),
+}
+"""Each registry robot's gait under the whole-body controller (``controller="wbc"``):
+continuous walking at a real robot's pace. Talos's legs: 0.25 m steps every 0.8 s
+(0.6 s single, 0.2 s double support), 0.3125 m/s between the ends; G1: 0.2 m steps
+every 0.6 s (0.5 s and 0.1 s), 0.333 m/s (docs/gait.md: what each robot reaches,
+measured). The first and last double supports are 0.5 s."""
+
+
 def steps_for_distance(distance: float, gait: WalkGait) -> tuple[int, float]:
     """Fig. 4.12: the whole number of steps that covers ``distance`` [m] without
     passing it, and the distance left over [m] (the robot stops short of the target).
@@ -91,4 +102,4 @@ def steps_for_distance(distance: float, gait: WalkGait) -> tuple[int, float]:
     return n, distance - n * gait.advance
 
 
-__all__ = ["FLOATING_GAIT", "WalkGait", "steps_for_distance"]
+__all__ = ["BALANCED_GAITS", "FLOATING_GAIT", "WalkGait", "steps_for_distance"]

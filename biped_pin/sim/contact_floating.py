@@ -30,6 +30,18 @@ from biped_pin.sim.push import check_push
 
 Array = NDArray[np.float64]
 SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
+FLOATING_LAWS = {"ct": "ct", "computed torque": "ct", "wbc": "wbc", "whole-body QP + DCM": "wbc"}
+"""The laws a floating robot walks under here, by name: contact-consistent computed torque
+(:mod:`biped_pin.control.whole_body`), or the torque-limited whole-body QP with the DCM
+stabiliser (:mod:`biped_pin.control.balance`)."""
+
+
+def pin_frame_z(model, data, q: Array, frame: str) -> float:
+    """The height of a Pinocchio frame at configuration q [m]."""
+    import pinocchio as pin
+
+    pin.framesForwardKinematics(model, data, q)
+    return float(data.oMf[model.getFrameId(frame)].translation[2])
 
 
 class StateMap:
@@ -92,7 +104,8 @@ class FloatingContactPlant:
 
     def __init__(self, friction: float = 1.0, settle: float = 0.5, kp: float = 400.0, kv: float = 40.0,
                  push: tuple[float, float, tuple[float, float, float]] | None = None, substeps: int = SUBSTEPS,
-                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP):
+                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP,
+                 k_dcm: float = 3.0):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
         self.friction, self.settle, self.kp, self.kv = float(friction), float(settle), kp, kv
@@ -101,6 +114,7 @@ class FloatingContactPlant:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
         self.substeps = substeps
         self.solref, self.solimp = contact_parameters(solref, solimp)
+        self.k_dcm = k_dcm
 
     def build(self, biped, dt: float):
         """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""
@@ -133,15 +147,16 @@ class FloatingContactPlant:
         saturate at the model's ``effortLimit``. The run ends at the first of MuJoCo's
         warnings (the run's ``failure``; before the walk if it came while standing).
         """
-        if controller not in ("ct", "computed torque"):
-            raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by "
-                                   "contact-consistent computed torque, expected 'ct'")
+        if controller not in FLOATING_LAWS:
+            raise InvalidParameter(f"controller = {controller!r}: a floating-base robot in {self.name} is tracked "
+                                   f"by one of {list(FLOATING_LAWS)}")
         if motors is not None:
             raise InvalidParameter(f"{biped.name}: no motor model (its robot files have no electrical constants)")
         with Watch() as watch:
-            return self._run(biped, phases, dt, progress, watch)
+            return self._run(biped, phases, dt, progress, watch, FLOATING_LAWS[controller])
 
-    def _run(self, biped, phases: Sequence[PlannedPhase], dt: float, progress: Progress, watch: Watch) -> PlantRun:
+    def _run(self, biped, phases: Sequence[PlannedPhase], dt: float, progress: Progress, watch: Watch,
+             law_name: str) -> PlantRun:
         import mujoco
 
         from biped_pin.control.whole_body import ContactConsistentCT, PlanReference
@@ -150,12 +165,21 @@ class FloatingContactPlant:
         model, data = self.build(biped, dt)
         pm = biped.model
         smap = StateMap(pm, model)
-        law = ContactConsistentCT(biped, pm, self.kp, self.kv, "qp", self.friction)
         effort = np.asarray(pm.effortLimit[6:], dtype=float)  # [N m] the joints' torque limits
         plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
         plan = PlanReference(pm, plan_time, np.concatenate([ph.reference.q for ph in phases]),
                              np.concatenate([ph.reference.qd for ph in phases]),
                              np.concatenate([ph.reference.qdd for ph in phases]))
+        if law_name == "wbc":
+            from biped_pin.control.balance import BalancedWholeBody
+
+            pin_data = pm.createData()
+            feet_z = [pin_frame_z(pm, pin_data, plan.q[0], biped.sole_frame(s)) for s in ("right", "left")]
+            height = float(phases[0].cog_ref[0, 2] - np.mean(feet_z))
+            law: BalancedWholeBody | ContactConsistentCT = BalancedWholeBody(biped, pm, height, self.k_dcm,
+                                                                             self.friction)
+        else:
+            law = ContactConsistentCT(biped, pm, self.kp, self.kv, "qp", self.friction)
         which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
         smap.to_mujoco(plan.q[0], data.qpos)

@@ -1,0 +1,194 @@
+"""The torque-limited whole-body QP with the DCM stabiliser (controller "wbc"), on MuJoCo's floor.
+
+Expected values come from physics, not from the law: the QP's answer is checked
+against Pinocchio's inverse dynamics (RNEA) of its own accelerations, the walks from
+the contact forces MuJoCo logged, and the stabiliser's error dynamics by integrating
+the pendulum it assumes.
+"""
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+pytest.importorskip("mujoco")
+pytest.importorskip("example_robot_data")
+
+from biped_pin import InvalidParameter, default_gait, load_robot, walk  # noqa: E402
+from biped_pin.control.dcm import DcmStabiliser  # noqa: E402
+from biped_pin.control.task_qp import COP_MARGIN, TORQUE_HEADROOM, WholeBodyQP  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def talos():
+    return load_robot("talos_legs")
+
+
+@pytest.fixture(scope="module")
+def walks():
+    """8 steps of each floating robot at its default wbc gait (about 10 s each)."""
+    return {name: walk(load_robot(name), 8, controller="wbc") for name in ("talos_legs", "g1")}
+
+
+def rectangle(b, side):
+    P = b.support_polygon(side)
+    return P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_each_floating_robot_walks_8_steps_at_a_real_robot_s_pace_within_its_limits(walks, name):
+    """The issue's target: >= 0.25 m/s over the whole walk (its start and stop included),
+    every joint torque inside 95 % of its effort limit and every speed inside its limit."""
+    log, b = walks[name], load_robot(name)
+    assert log.verdict == "walks", log.verdict_line()
+    done, travel, walked = log.covered()
+    assert done == 8
+    assert travel / walked >= 0.25
+    assert np.max(np.abs(log.tau) / b.model.effortLimit[6:]) <= TORQUE_HEADROOM + 1e-9
+    assert np.max(np.abs(log.qd[:, 6:]) / b.model.velocityLimit[6:]) < 1.0
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks, name):
+    """Checked from MuJoCo's logged contact forces, not from the QP's report: in single
+    support the stance sole's tangential force is inside the QP's inscribed pyramid
+    (mu / sqrt 2, where MuJoCo's own floor allows mu) and its CoP at least 0.9 of the QP's
+    margin inside the sole (30 mm, a quarter of G1's 60 mm width across)."""
+    log, b = walks[name], load_robot(name)
+    for j, side in enumerate(("right", "left")):
+        on = log.phase == f"ss-{side}"
+        R, p = log.sole_placement[on, j, :3, :3], log.sole_placement[on, j, :3, 3]
+        f = np.einsum("nji,nj->ni", R, log.sole_force[on, j])  # in the sole's frame
+        assert np.all(f[:, 2] > 0.5 * b.mass * 9.81)
+        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
+        cop = np.einsum("nji,nj->ni", R, log.sole_cop[on, j] - p)
+        x0, x1, y0, y1 = rectangle(b, side)
+        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
+        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+    assert log.zmp_margin.min() > 0.005  # the whole walk's ZMP, double supports included [m]
+
+
+def standing_state(b, rng):
+    q = b.q0.copy()
+    q[7:] += rng.uniform(-0.05, 0.05, b.model.nq - 7)
+    return q, rng.uniform(-0.2, 0.2, b.model.nv)
+
+
+@pytest.mark.parametrize("sides", [("right", "left"), ("left",)])
+def test_the_qp_s_answer_is_the_robot_s_inverse_dynamics_within_its_constraints(talos, sides):
+    """RNEA of the QP's accelerations, less its contact wrenches, is zero on the base and
+    the QP's torques on the joints; each wrench is in its pyramid with its CoP inside the
+    margin; every torque inside 95 % of its limit; each stance sole does not accelerate;
+    the soles' forces are Newton's m (c'' - g) of the CoM's acceleration."""
+    b, rng = talos, np.random.default_rng(7)
+    m, d = b.model, b.model.createData()
+    qp = WholeBodyQP(b, m)
+    for _ in range(5):
+        q, v = standing_state(b, rng)
+        com_acc, base_acc = rng.uniform(-0.5, 0.5, 3), rng.uniform(-1, 1, 3)
+        swing = None
+        if len(sides) == 1:
+            pin.framesForwardKinematics(m, d, q)
+            pose = d.oMf[m.getFrameId(b.sole_frame("right"))].copy()
+            pose.translation[2] += 0.05
+            swing = {"side": "right", "pose": pose, "velocity": np.zeros(6), "acceleration": np.zeros(6)}
+        sol = qp.solve(q, v, com_acc, swing, base_acc, rng.uniform(-1, 1, m.nv - 6), sides)
+        assert not sol.unbounded
+        pin.computeJointJacobians(m, d, q)
+        pin.framesForwardKinematics(m, d, q)
+        J = [pin.getFrameJacobian(m, d, m.getFrameId(b.sole_frame(s)), pin.ReferenceFrame.LOCAL) for s in sides]
+        lam = sol.wrench.reshape(len(sides), 6)
+        residual = pin.rnea(m, d, q, v, sol.a) - sum(Ji.T @ li for Ji, li in zip(J, lam))
+        assert np.allclose(residual[:6], 0.0, atol=1e-6 * b.mass * 9.81)
+        assert np.allclose(residual[6:], sol.tau, atol=1e-6 * b.mass * 9.81)
+        assert np.all(np.abs(sol.tau) <= TORQUE_HEADROOM * m.effortLimit[6:] + 1e-6)
+        pin.forwardKinematics(m, d, q, v, sol.a)
+        for s, li in zip(sides, lam):
+            fid = m.getFrameId(b.sole_frame(s))
+            acc = pin.getFrameAcceleration(m, d, fid, pin.ReferenceFrame.LOCAL).vector
+            vel = pin.getFrameVelocity(m, d, fid, pin.ReferenceFrame.LOCAL).vector
+            assert np.allclose(acc, -qp.w.kv_contact * vel, atol=1e-6)
+            fx, fy, fz, mx, my = li[:5]
+            assert fz >= -1e-6 and max(abs(fx), abs(fy)) <= fz / math.sqrt(2.0) + 1e-6
+            x0, x1, y0, y1 = qp.extent[s]
+            assert x0 - 1e-6 <= -my / fz <= x1 + 1e-6 and y0 - 1e-6 <= mx / fz <= y1 + 1e-6
+        # Newton on the whole robot: the soles' world forces are m (c'' - g)
+        pin.centerOfMass(m, d, q, v, sol.a)
+        pin.framesForwardKinematics(m, d, q)
+        world = sum(d.oMf[m.getFrameId(b.sole_frame(s))].rotation @ li[:3] for s, li in zip(sides, lam))
+        assert np.allclose(world, b.mass * (d.acom[0] - m.gravity.linear), atol=1e-6 * b.mass * 9.81)
+
+
+def knees_limited(b, limit):
+    effort = b.model.effortLimit[6:].copy()
+    knees = [i for i in range(b.model.nv - 6) if "_4_" in b.model.names[2 + i]]
+    assert len(knees) == 2  # leg_*_4_joint: the knees
+    effort[knees] = limit
+    return effort, knees
+
+
+def test_a_torque_bound_binds_and_the_robot_sags(talos):
+    """Knees limited to 1 N m: the QP keeps them at 0.95 N m and, by Newton, the soles
+    then carry less than the weight (the CoM accelerates down): the bound is obeyed, not
+    the CoM task."""
+    b, m = talos, talos.model
+    effort, knees = knees_limited(b, 1.0)
+    qp = WholeBodyQP(b, m, effort=effort)
+    sol = qp.solve(b.q0, np.zeros(m.nv), np.zeros(3), None, np.zeros(3), np.zeros(m.nv - 6), ("right", "left"))
+    assert not sol.unbounded
+    assert np.abs(sol.tau[knees]).max() <= TORQUE_HEADROOM * 1.0 + 1e-9
+    assert sol.wrench.reshape(2, 6)[:, 2].sum() < 0.9 * b.mass * 9.81
+
+
+def test_bounds_no_torque_can_meet_are_reported_and_the_torque_clipped(talos):
+    """Knees at twice their speed limit must decelerate within 0.05 s, which 1 N m cannot:
+    no answer meets the bounds, the QP says so and clips the torque at the full limit."""
+    b, m = talos, talos.model
+    effort, knees = knees_limited(b, 1.0)
+    qp = WholeBodyQP(b, m, effort=effort)
+    v = np.zeros(m.nv)
+    v[6 + np.array(knees)] = 2.0 * m.velocityLimit[6 + np.array(knees)]
+    sol = qp.solve(b.q0, v, np.zeros(3), None, np.zeros(3), np.zeros(m.nv - 6), ("right", "left"))
+    assert sol.unbounded and qp.failures == 1
+    assert np.all(np.abs(sol.tau) <= effort + 1e-12) and np.isclose(np.abs(sol.tau[knees]), 1.0).all()
+
+
+@pytest.mark.parametrize("k", [0.0, 1.0, 3.0])
+def test_the_dcm_error_decays_at_the_stabiliser_s_rate(k):
+    """On the pendulum the stabiliser assumes (c'' = omega^2 (c - p), p its command), the
+    DCM error of a pushed CoM obeys e' = -k e: integrated, e(1 s) = e(0) exp(-k)."""
+    st = DcmStabiliser(0.9, 9.81, k_dcm=k)
+    c, cd = np.array([0.0, 0.0, 0.9]), np.array([0.0, 0.2, 0.0])  # pushed: 0.2 m/s sideways
+    zero, ref = np.zeros(3), np.array([0.0, 0.0, 0.9])
+    e0 = st.dcm(c, cd)[1]
+    h = 1e-5
+    for _ in range(100_000):  # 1 s, semi-implicit Euler
+        cd = cd + h * st.com_acceleration(c, cd, ref, zero, zero)
+        c = c + h * cd
+    assert st.dcm(c, cd)[1] == pytest.approx(e0 * math.exp(-k), rel=1e-3)
+
+
+def test_the_stabiliser_asks_the_plan_s_acceleration_when_on_the_plan():
+    st = DcmStabiliser(0.8, 9.81, k_dcm=2.0)
+    c, cd, cdd = np.array([0.1, -0.02, 0.8]), np.array([0.3, 0.1, 0.0]), np.array([-0.4, 0.7, 0.1])
+    assert np.allclose(st.com_acceleration(c, cd, c, cd, cdd), cdd)
+    with pytest.raises(InvalidParameter, match="k_dcm"):
+        DcmStabiliser(0.8, k_dcm=-1.0)
+
+
+def test_wbc_is_refused_where_it_cannot_run(talos):
+    with pytest.raises(InvalidParameter, match="contact-3d"):
+        walk(talos, 1, controller="wbc", plant="constrained")
+    with pytest.raises(InvalidParameter, match="wbc"):
+        walk(talos, 1, controller="lqr")
+    with pytest.raises(InvalidParameter, match="expected one of"):
+        walk(load_robot("thesis"), 1, controller="wbc")
+
+
+def test_the_default_gaits_under_wbc_are_the_robots_pace(talos):
+    g = default_gait(talos, "wbc")
+    assert (g.duration, g.ds_duration, g.advance) == (0.6, 0.2, 0.25)
+    assert g.advance / (g.duration + g.ds_duration) == pytest.approx(0.3125)
+    assert default_gait(talos) != g  # computed torque keeps its slow walk
