@@ -192,3 +192,67 @@ def test_the_default_gaits_under_wbc_are_the_robots_pace(talos):
     assert (g.duration, g.ds_duration, g.advance) == (0.6, 0.2, 0.25)
     assert g.advance / (g.duration + g.ds_duration) == pytest.approx(0.3125)
     assert default_gait(talos) != g  # computed torque keeps its slow walk
+
+
+# Talos's legs, 48.7 kg: 97.4 N for 0.1 s is 9.74 N s, a change of its CoM velocity of 0.2 m/s.
+# Mid single support: on the right sole from 2.1 s, on the left from 2.9 s (0.5 s first double support,
+# then 0.6 s single and 0.2 s double supports). Each pushes towards the swing foot's side.
+PUSHES = {"to the left, on the right sole": (2.35, 97.4), "to the right, on the left sole": (3.15, -97.4)}
+
+
+@pytest.mark.parametrize("case", list(PUSHES))
+def test_talos_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_feedback(talos, case):
+    """With the DCM feedback (the ZMP and the landing of the swing sole) the walk goes on;
+    with k_dcm = 0 (no balance feedback) the same push ends it."""
+    from biped_pin.sim.contact_floating import FloatingContactPlant
+
+    start, fy = PUSHES[case]
+    assert abs(fy) * 0.1 / talos.mass == pytest.approx(0.2, rel=1e-3)  # [m/s]
+    push = (start, start + 0.1, (0.0, fy, 0.0))
+    kept = walk(talos, 8, controller="wbc", plant=FloatingContactPlant(push=push))
+    assert kept.verdict == "walks", kept.verdict_line()
+    assert kept.covered()[0] == 8
+    lost = walk(talos, 8, controller="wbc", plant=FloatingContactPlant(push=push, k_dcm=0.0))
+    assert lost.verdict != "walks"
+    assert lost.verdict_time > start
+
+
+def test_the_landing_is_where_the_pendulum_s_dcm_will_be_with_the_cop_at_its_limit():
+    """Integrating xi' = omega (xi - p) with the CoP p held at the ankle's limit gives the
+    error at touchdown the adjuster lands on; within the limit the landing moves by the error
+    itself; the reach and the inward limit bound it."""
+    from biped_pin.control.step_adjust import StepAdjuster
+
+    omega, room, T = 3.3, np.array([0.07, 0.035]), 0.3
+    adj = StepAdjuster(omega, room, reach=(0.5, 0.5), inward=0.03)
+    e0 = np.array([0.01, 0.06])
+    xi, h = e0.copy(), 1e-5
+    for _ in range(int(T / h)):
+        xi = xi + h * omega * (xi - np.clip(xi, -room, room))  # the CoP as far as it goes
+    assert np.allclose(adj.landing(e0, T, "left"), xi, rtol=1e-3)
+    assert np.allclose(adj.landing(np.array([0.02, 0.01]), T, "left"), [0.02, 0.01])
+    assert adj.landing(np.array([0.0, -0.06]), T, "left")[1] == pytest.approx(-0.03)  # the left sole, inwards
+    assert adj.landing(np.array([0.0, -0.06]), T, "right")[1] < -0.03  # the right sole: outwards, not limited
+    tight = StepAdjuster(omega, room, reach=(0.1, 0.2))
+    assert np.all(np.abs(tight.landing(np.array([1.0, 1.0]), T, "left")) <= [0.1, 0.2])
+
+
+def test_the_swing_target_moves_smoothly_from_liftoff_to_the_new_landing():
+    """The shift starts where the sole stood and ends at the landing; its rate and
+    acceleration are its derivatives in time (central differences)."""
+    from biped_pin.control.step_adjust import StepAdjuster
+
+    adj = StepAdjuster(3.3, np.array([0.07, 0.035]))
+    adj.placed["left"] = np.array([0.0, -0.02])
+    d, T = np.array([0.03, 0.08]), 0.6
+    assert np.allclose(adj.swing_shift("left", d, 0.0, T)[0], [0.0, -0.02])
+    assert np.allclose(adj.swing_shift("left", d, 1.0, T)[0], d)
+    h = 1e-6
+    for s in (0.2, 0.5, 0.9):
+        p0, p1 = adj.swing_shift("left", d, s - h / T, T)[0], adj.swing_shift("left", d, s + h / T, T)[0]
+        rate, acc = adj.swing_shift("left", d, s, T)[1:]
+        assert np.allclose((p1 - p0) / (2 * h), rate, atol=1e-6)
+        r0, r1 = adj.swing_shift("left", d, s - h / T, T)[1], adj.swing_shift("left", d, s + h / T, T)[1]
+        assert np.allclose((r1 - r0) / (2 * h), acc, atol=1e-4)
+    adj.touchdown("left", d)
+    assert np.allclose(adj.offset, d) and np.allclose(adj.placed["left"], d)

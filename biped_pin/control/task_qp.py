@@ -13,6 +13,7 @@ subject to
     CoP in the sole's support rectangle
     |M_a a + h_a - J_a^T lambda| <= 0.95 tau_max     the joints' effort limits [N m]
     |v_j + a_j T| <= 0.95 v_max                     the joints' speed limits [rad/s], over T = 0.05 s
+    q_min <= q_j + v_j T + a_j T^2 / 2 <= q_max        the joints' position limits [rad], over the same T
 
 with the tasks t: the CoM's acceleration (the stabiliser's command,
 :mod:`biped_pin.control.dcm`), the swing sole's 6-D acceleration (PD on its planned
@@ -128,6 +129,12 @@ class WholeBodyQP:
         self.effort = np.asarray(model.effortLimit[6:] if effort is None else effort, dtype=float)
         speed = np.asarray(model.velocityLimit[6:], dtype=float)
         self.speed = np.where(np.isfinite(speed) & (speed > 0), speed, np.inf)  # [rad/s]
+        # position limits of the actuated joints, where each is one revolute coordinate [rad]
+        one = model.nq - 7 == self.n_act
+        lo = np.asarray(model.lowerPositionLimit[7:], float) if one else np.full(self.n_act, -np.inf)
+        hi = np.asarray(model.upperPositionLimit[7:], float) if one else np.full(self.n_act, np.inf)
+        self.position = (np.where(np.isfinite(lo) & (lo < hi), lo, -np.inf), np.where(np.isfinite(hi) & (lo < hi),
+                                                                                       hi, np.inf))
         if self.effort.shape != (self.n_act,) or not np.all(self.effort > 0):
             raise InvalidParameter(f"effort = {effort!r}, expected {self.n_act} limits > 0 [N m]")
         self.fid = {"right": model.getFrameId(biped.spec.right_sole), "left": model.getFrameId(biped.spec.left_sole)}
@@ -230,6 +237,15 @@ class WholeBodyQP:
             top = TORQUE_HEADROOM * self.speed[limited]
             G_rows += [rows, -rows]
             h_rows += [top - v[6:][limited], top + v[6:][limited]]
+        T2 = 0.5 * SPEED_HORIZON**2
+        for sign, bound_q in ((1.0, self.position[1]), (-1.0, self.position[0])):
+            has = np.isfinite(bound_q)
+            if has.any():
+                rows = np.zeros((int(has.sum()), n))
+                rows[np.arange(rows.shape[0]), 6 + np.nonzero(has)[0]] = sign * T2
+                ahead = q[7:][has] + SPEED_HORIZON * v[6:][has]  # where the joint goes at its speed [rad]
+                G_rows.append(rows)
+                h_rows.append(sign * (bound_q[has] - ahead))
         if k:
             Gs, hs = self._sole_rows(sides)
             G_rows.insert(0, Gs)

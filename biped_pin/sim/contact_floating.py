@@ -181,6 +181,7 @@ class FloatingContactPlant:
         else:
             law = ContactConsistentCT(biped, pm, self.kp, self.kv, "qp", self.friction)
         which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
+        phase_end = [ph.start for ph in phases[1:]] + [float(plan_time[-1])]
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
         smap.to_mujoco(plan.q[0], data.qpos)
         feet = [{model.geom(g).id for g in range(model.ngeom) if model.geom(g).name.startswith(f"{leg}_sole")}
@@ -217,6 +218,8 @@ class FloatingContactPlant:
                 if self.push is not None:
                     on = self.push[0] <= t < self.push[1]
                     data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
+                if hasattr(law, "clock"):  # the step adjuster's: now, the phase's start and end [s]
+                    law.clock = (t, phases[which[i]].start, phase_end[which[i]])
                 tau[j], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[j], V[j], effort, watch,
                                              self.substeps)
                 A[j] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
