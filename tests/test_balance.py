@@ -194,25 +194,28 @@ def test_the_default_gaits_under_wbc_are_the_robots_pace(talos):
     assert default_gait(talos) != g  # computed torque keeps its slow walk
 
 
-# Talos's legs, 48.7 kg: 97.4 N for 0.1 s is 9.74 N s, a change of its CoM velocity of 0.2 m/s.
-# Mid single support: on the right sole from 2.1 s, on the left from 2.9 s (0.5 s first double support,
-# then 0.6 s single and 0.2 s double supports). Each pushes towards the swing foot's side.
-PUSHES = {"to the left, on the right sole": (2.35, 97.4), "to the right, on the left sole": (3.15, -97.4)}
+# A push of 0.1 s that changes the CoM's velocity by 0.2 m/s (Talos's legs 48.7 kg: 97.4 N; G1 33.3 kg:
+# 66.7 N), 0.25 s into a single support, towards the swing foot's side: Talos on its right sole from
+# 2.1 s and its left from 2.9 s (0.5 s first double support, then 0.6 s single and 0.2 s double supports),
+# G1 from 1.7 s and 2.3 s (0.5 s and 0.1 s).
+PUSHES = {("talos_legs", "to the left, on the right sole"): (2.35, 1.0),
+          ("talos_legs", "to the right, on the left sole"): (3.15, -1.0),
+          ("g1", "to the left, on the right sole"): (1.95, 1.0),
+          ("g1", "to the right, on the left sole"): (2.55, -1.0)}
 
 
-@pytest.mark.parametrize("case", list(PUSHES))
-def test_talos_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_feedback(talos, case):
+@pytest.mark.parametrize("case", list(PUSHES), ids=lambda c: f"{c[0]}, {c[1]}")
+def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_feedback(case):
     """With the DCM feedback (the ZMP and the landing of the swing sole) the walk goes on;
     with k_dcm = 0 (no balance feedback) the same push ends it."""
-    from biped_pin.sim.contact_floating import FloatingContactPlant
-
-    start, fy = PUSHES[case]
-    assert abs(fy) * 0.1 / talos.mass == pytest.approx(0.2, rel=1e-3)  # [m/s]
+    b = load_robot(case[0])
+    start, sign = PUSHES[case]
+    fy = sign * 0.2 * b.mass / 0.1  # [N]
     push = (start, start + 0.1, (0.0, fy, 0.0))
-    kept = walk(talos, 8, controller="wbc", plant=FloatingContactPlant(push=push))
+    kept = walk(b, 8, controller="wbc", push=push)
     assert kept.verdict == "walks", kept.verdict_line()
     assert kept.covered()[0] == 8
-    lost = walk(talos, 8, controller="wbc", plant=FloatingContactPlant(push=push, k_dcm=0.0))
+    lost = walk(b, 8, controller="wbc", push=push, k_dcm=0.0)
     assert lost.verdict != "walks"
     assert lost.verdict_time > start
 
@@ -256,3 +259,48 @@ def test_the_swing_target_moves_smoothly_from_liftoff_to_the_new_landing():
         assert np.allclose((r1 - r0) / (2 * h), acc, atol=1e-4)
     adj.touchdown("left", d)
     assert np.allclose(adj.offset, d) and np.allclose(adj.placed["left"], d)
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--robot", "talos_legs", "--k-dcm", "1"], "--k-dcm"),  # without wbc
+    (["--robot", "talos_legs", "--controller", "wbc", "--k-dcm", "-1"], "--k-dcm"),
+    (["--robot", "talos_legs", "--controller", "wbc", "--plant", "constrained"], "--plant"),
+    (["--controller", "wbc"], "--controller"),  # the thesis robot
+])
+def test_the_cli_refuses_wbc_where_it_cannot_run_in_one_line(tmp_path, args, flag):
+    from tests.helpers import run_cli
+
+    out = run_cli("walk", *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and flag in lines[0], out.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_cli_walks_wbc_at_the_robot_s_pace(tmp_path):
+    from tests.helpers import run_cli
+
+    out = run_cli("walk", "--robot", "talos_legs", "--controller", "wbc", "--steps", "2", "--out", str(tmp_path / "o"),
+                  cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "whole-body QP + DCM (contact-3d plant)" in out.stdout and "verdict: walks" in out.stdout
+    assert (tmp_path / "o" / "walk.npz").exists()
+
+
+def test_the_sweep_and_the_api_take_wbc_and_refuse_it_where_it_cannot_run(talos):
+    from biped_pin import expand
+
+    samples = expand({"k_dcm": [0.0, 3.0]}, fixed={"robot": "talos_legs", "controller": "wbc"})
+    assert [s["k_dcm"] for s in samples] == [0.0, 3.0]
+    from biped_pin.study.sweep import run_sample
+
+    row = run_sample(samples[1])  # 2 steps at the wbc gait (0.25 m steps), not computed torque's 0.1 m
+    assert row["verdict"] == "walks" and row["distance_m"] > 0.4
+    with pytest.raises(InvalidParameter, match="wbc"):
+        expand({"k_dcm": [1.0]}, fixed={"robot": "talos_legs"})
+    with pytest.raises(InvalidParameter, match="thesis"):
+        expand({"controller": ["wbc"]})
+    with pytest.raises(InvalidParameter, match="contact-3d"):
+        expand({"controller": ["wbc"]}, fixed={"robot": "g1", "plant": "constrained"})
+    with pytest.raises(InvalidParameter, match="k_dcm"):
+        walk(talos, 1, k_dcm=1.0)

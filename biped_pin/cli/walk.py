@@ -112,15 +112,10 @@ def walk_verb(args: argparse.Namespace) -> int:
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")
     with stage as folder:  # main takes the first signal only: a second cannot cut the clean-up the first started
-        plant = args.plant
-        if args.k_dcm is not None:
-            from biped_pin.sim.contact_floating import FloatingContactPlant
-
-            plant = FloatingContactPlant(args.friction, push=args.push, k_dcm=args.k_dcm)
-        log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=plant,
+        log = walk(robot, n, gait, controller=controller, dt=args.dt, plant=args.plant,
                    criteria=Criteria(friction=args.friction, plane=args.judge), progress=progress_bar(phases, "walking"),
-                   planner=args.planner, footsteps=footsteps, max_steps=args.max_steps,
-                   push=None if args.k_dcm is not None else args.push)
+                   planner=args.planner, footsteps=footsteps, max_steps=args.max_steps, push=args.push,
+                   k_dcm=args.k_dcm)
         log.save(folder / "walk.npz")
         log.save_csv(folder / "walk.csv")
         walk_figures(log, folder, getattr(robot, "params", None))

@@ -142,6 +142,7 @@ def walk(
     planner: str | None = None,
     footsteps: Sequence | None = None,
     push=None,
+    k_dcm: float | None = None,
 ) -> WalkLog:
     """Walk ``n_steps`` changes of base with the state machine of Fig. 4.13.
 
@@ -156,7 +157,7 @@ def walk(
         plant: The simulated robot: a name of :data:`biped_pin.sim.factory.PLANTS`
             or a plant; the robot's default (``"welded"`` for the thesis robot,
             ``"constrained"`` for a floating base, ``"contact-3d"`` under ``"wbc"``) when
-            omitted. ``FloatingContactPlant(k_dcm=...)`` sets the stabiliser's gain.
+            omitted.
         motors: The actuators (Table 4.1 for the thesis robot when omitted).
         push: ``(start [s], end [s], (fx, fy, fz) [N])``, a world force on the base (the thesis
             robot's torso) over that time of the walk; a MuJoCo contact plant named in ``plant``.
@@ -175,6 +176,8 @@ def walk(
             or, for a floating base, ``"preview"`` (Kajita's ZMP preview control) or
             ``"mpc"`` (the LIPM QP with the ZMP held in the supports); docs/planners.md.
             When omitted, ``"mpc"`` under ``"wbc"`` (continuous walking), else ``"thesis"``.
+        k_dcm: Under ``"wbc"``, the DCM stabiliser's gain [1/s] (3 when None; 0: no balance
+            feedback, neither of the ZMP nor of the footholds; docs/control.md).
         footsteps: For a floating base with a LIPM planner, the footsteps
             (:mod:`biped_pin.planners.footsteps`: side steps, a walk to a target pose),
             one per single support: ``n_steps + 1`` of them.
@@ -217,9 +220,12 @@ def walk(
                                f"make {walk_samples(n_steps, g, dt):.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
     if robot.base == "floating":
         check_double_supports(g, FLOATING_PLAN_DT if plan_dt is None else plan_dt)
+    if k_dcm is not None and (controller != "wbc" or not isinstance(plant, str)):
+        raise InvalidParameter(f"k_dcm = {k_dcm!r}: the gain of controller 'wbc' in a plant named here, expected "
+                               "controller='wbc' (a plant object takes its own k_dcm)")
     pushed = check_push_time(push, n_steps, g, dt)
     crit = Criteria() if criteria is None else criteria
-    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, pushed)
+    p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, pushed, k_dcm)
     law: Controller | str = controller
     if robot.base == "welded":
         law = _thesis_law(robot, controller, motors)

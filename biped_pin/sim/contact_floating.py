@@ -17,6 +17,7 @@ body frame. :class:`StateMap` converts; the joints are matched by name.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -95,6 +96,8 @@ class FloatingContactPlant:
         push: (start [s], end [s], force [N]): a world force on the base body over that
             interval of the walk's time.
         substeps: MuJoCo steps per control period (its step is ``dt / substeps``).
+        k_dcm: The law ``"wbc"``'s DCM gain [1/s] (:class:`~biped_pin.control.balance.BalancedWholeBody`;
+            0: no balance feedback).
         solref, solimp: MuJoCo's contact parameters of the soles and the floor.
     """
 
@@ -114,7 +117,9 @@ class FloatingContactPlant:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
         self.substeps = substeps
         self.solref, self.solimp = contact_parameters(solref, solimp)
-        self.k_dcm = k_dcm
+        if isinstance(k_dcm, bool) or not isinstance(k_dcm, (int, float)) or not (math.isfinite(k_dcm) and k_dcm >= 0):
+            raise InvalidParameter(f"k_dcm = {k_dcm!r} 1/s, expected a finite number >= 0")
+        self.k_dcm = float(k_dcm)
 
     def build(self, biped, dt: float):
         """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""

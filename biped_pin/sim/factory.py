@@ -23,7 +23,7 @@ CONTACT_PLANTS = ("contact-planar", "contact-3d")
 """The MuJoCo contact plants by name (:class:`biped_pin.sim.contact.ContactPlant`)."""
 
 
-def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None) -> Plant:
+def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None, k_dcm: float | None = None) -> Plant:
     """Resolve a plant name, and check that it simulates this base model.
 
     Args:
@@ -31,6 +31,8 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None) -
         base: The robot's base model.
         friction: The floor's friction coefficient (the contact plants).
         push: A push (:func:`biped_pin.sim.push.check_push`) for a contact plant named here.
+        k_dcm: The DCM stabiliser's gain [1/s] of the floating contact plant named here
+            (its law ``"wbc"``; 3 when None).
 
     Raises:
         InvalidParameter: An unknown name, a plant for another base model, or a push for a
@@ -47,7 +49,8 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None) -
             if mode != "3d":
                 raise InvalidParameter(f"plant = {plant!r}: the planar mode holds the base in the sagittal plane, and "
                                        "a floating robot's walk sways it sideways; expected 'contact-3d'")
-            plant = FloatingContactPlant(friction, push=push)  # type: ignore[assignment]
+            plant = FloatingContactPlant(friction, push=push,  # type: ignore[assignment]
+                                         k_dcm=3.0 if k_dcm is None else k_dcm)
         else:
             from biped_pin.sim.contact import ContactPlant
 

@@ -37,7 +37,7 @@ PENDULUM_KEYS = {"spring_stiffness": "spring_stiffness", "pendulum_length": "len
 ROBOT_KEYS = {"torso_mass": ("torso", "mass"), "shin_mass": ("shin", "mass"), "thigh_mass": ("thigh", "mass"),
               "pelvis_mass": ("pelvis", "mass"), "foot_mass": ("foot", "mass"), "shin_length": ("shin", "length"),
               "thigh_length": ("thigh", "length")}
-CONTROL_KEYS = ("controller", "omega", "omega_i")
+CONTROL_KEYS = ("controller", "omega", "omega_i", "k_dcm")
 RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "judge", "robot", "planner", "engine",
             "push")
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
@@ -63,7 +63,7 @@ def _choices(name: str) -> list[str] | None:
         from biped_pin.sim.native import ENGINES
 
         return list(ENGINES)
-    return {"judge": ["3d", "sagittal"], "controller": ["ct", "pd", "pdg", "pid"]}.get(name)
+    return {"judge": ["3d", "sagittal"], "controller": ["ct", "pd", "pdg", "pid", "wbc"]}.get(name)
 
 
 def _check_value(name: str, value: Any) -> None:
@@ -95,6 +95,10 @@ def _check_value(name: str, value: Any) -> None:
         if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_STEPS:
             raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number from 1 to {MAX_STEPS}")
         return
+    if name == "k_dcm":
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value < 0:
+            raise InvalidParameter(f"parameter k_dcm = {value!r} 1/s, expected a finite number >= 0")
+        return
     if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value <= 0:
         raise InvalidParameter(f"parameter {name} = {value!r}, expected a finite number > 0")
     if name == "dt" and value > 0.1:
@@ -106,17 +110,26 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     ones its robot and plant take (before any walk runs).
     """
     from biped_pin.gait.engine import MAX_WALK_SAMPLES, check_double_supports, check_push_time, walk_samples
-    from biped_pin.gait.params import FLOATING_GAIT, WalkGait
+    from biped_pin.gait.params import BALANCED_GAITS, FLOATING_GAIT, WalkGait
     from biped_pin.sim.factory import CONTACT_PLANTS
 
     thesis = sample.get("robot", "thesis") == "thesis"
     if thesis and any(k in sample for k in ("ds_duration", "first_ds", "last_ds")):
         raise InvalidParameter(f"sample {dict(sample)}: the thesis robot changes support instantaneously; it takes no "
                                "ds_duration, first_ds or last_ds")
-    if "push" in sample and sample.get("plant") not in CONTACT_PLANTS:
+    wbc = sample.get("controller") == "wbc"
+    if thesis and wbc:
+        raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances a floating base, not the thesis robot")
+    if "k_dcm" in sample and not wbc:
+        raise InvalidParameter(f"sample {dict(sample)}: k_dcm is the gain of controller 'wbc'")
+    if wbc and sample.get("plant", "contact-3d") != "contact-3d":
+        raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances on MuJoCo's floor, plant = "
+                               "'contact-3d'")
+    if "push" in sample and sample.get("plant") not in CONTACT_PLANTS and not wbc:
         raise InvalidParameter(f"sample {dict(sample)}: a push needs a MuJoCo contact plant, plant = one of "
                                f"{list(CONTACT_PLANTS)}")
-    gait = WalkGait() if thesis else FLOATING_GAIT
+    gait = WalkGait() if thesis else BALANCED_GAITS.get(str(sample.get("robot")), FLOATING_GAIT) if wbc \
+        else FLOATING_GAIT
     timing = ("duration", "stride", "ds_duration", "first_ds", "last_ds")
     gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
     if not thesis:
@@ -225,7 +238,7 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
         robot = _robot_for(sample)
         from biped_pin.gait.engine import default_gait
 
-        gait = replace(default_gait(robot), **gait_values(sample))
+        gait = replace(default_gait(robot, str(sample["controller"])), **gait_values(sample))
         # The thesis's pendulum (Table 3.1) for the thesis robot; a floating robot's derived one unless set.
         pend = SpringFootPendulum(**{PENDULUM_KEYS[k]: float(sample[k]) for k in PENDULUM_KEYS if k in sample}) \
             if robot.base == "welded" or any(k in sample for k in PENDULUM_KEYS) else None
@@ -247,7 +260,8 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
                        observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
                        plant=plant, criteria=Criteria(friction=float(sample.get("friction", 1.0)),
                                                                     plane=str(sample.get("judge", "3d"))),
-                       planner=str(sample.get("planner", "thesis")), push=push_value(sample))
+                       planner=sample.get("planner"), push=push_value(sample),
+                       k_dcm=None if "k_dcm" not in sample else float(sample["k_dcm"]))
         row.update(walk_metrics(log, float(sample["dt"])))
         row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
                    reason="" if log.walks else log.verdict_line())

@@ -1,0 +1,81 @@
+"""The whole-body QP with DCM feedback (controller "wbc") on MuJoCo's floor: docs/control.md's tables.
+
+    python benchmarks/balance.py [--quick]
+
+For Talos's legs and G1, 8 steps at each robot's wbc gait (default_gait(robot, "wbc")):
+the walk (its pace, ZMP margin, largest torque and speed against their limits, wall
+time) under wbc and, at the same gait and planner, under computed torque; a lateral
+push of 0.1 s mid single support that changes the CoM's velocity by 0.2 m/s, towards
+the swing foot's side and towards the stance foot's outside, with k_dcm = 3 and 0; and
+(without --quick) the largest such push by bisection to 2 N. Prints Markdown tables and
+the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+
+from biped_pin import default_gait, largest_push, load_robot, walk
+
+# 0.25 s into a single support [s]: the fourth (left sole) and the third (right sole)
+MID_SS = {"talos_legs": {"left": 3.15, "right": 2.35}, "g1": {"left": 2.55, "right": 1.95}}
+
+
+def pace(log) -> str:
+    done, travel, walked = log.covered()
+    return f"{done} | {travel:.2f} m in {walked:.2f} s ({travel / walked:.3f} m/s)"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="no bisection for the largest push")
+    args = ap.parse_args()
+    print(f"machine: {platform.machine()}, {platform.processor() or platform.platform()}, "
+          f"Python {platform.python_version()}\n")
+    print("| robot | law | verdict | steps | walked | min ZMP margin [mm] | max torque / limit | max speed / limit "
+          "| wall [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name in MID_SS:
+        b = load_robot(name)
+        g = default_gait(b, "wbc")
+        for law in ("wbc", "ct"):
+            t0 = time.perf_counter()
+            log = walk(b, 8, g, controller=law, plant="contact-3d", planner="mpc")
+            took = time.perf_counter() - t0
+            tau = np.max(np.abs(log.tau) / b.model.effortLimit[6:]) if len(log.time) else float("nan")
+            speed = np.max(np.abs(log.qd[:, 6:]) / b.model.velocityLimit[6:])
+            print(f"| {name} | {law} | {log.verdict_line()} | {pace(log)} | {log.zmp_margin.min() * 1e3:.1f} | "
+                  f"{tau:.3f} | {speed:.3f} | {took:.1f} |", flush=True)
+    print("\n| robot | push (0.2 m/s, 0.1 s) | at [s] | k_dcm = 3 | k_dcm = 0 |")
+    print("|---|---|---|---|---|")
+    for name, mids in MID_SS.items():
+        b = load_robot(name)
+        force = 0.2 * b.mass / 0.1  # [N]
+        for stance, t in mids.items():
+            for towards, sign in (("swing side", 1.0), ("stance side", -1.0)):
+                fy = sign * force * (1.0 if stance == "right" else -1.0)  # +y is the right sole's swing side
+                push = (t, t + 0.1, (0.0, fy, 0.0))
+                cells = [walk(b, 8, controller="wbc", push=push, k_dcm=k).verdict_line() for k in (3.0, 0.0)]
+                print(f"| {name} | {fy:+.1f} N on the {stance} sole, towards its {towards} | {t} | {cells[0]} | "
+                      f"{cells[1]} |", flush=True)
+    if args.quick:
+        return
+    print("\n| robot | push on the right sole, 0.1 s | survives [N] | Delta v [m/s] | fails [N] | first failure "
+          "| walks | wall [s] |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, mids in MID_SS.items():
+        b = load_robot(name)
+        for towards, y in (("towards the swing side (+y)", 1.0), ("towards the stance side (-y)", -1.0)):
+            t0 = time.perf_counter()
+            lim = largest_push(b, (0.0, y, 0.0), start=mids["right"], n_steps=8, controller="wbc", resolution=2.0,
+                               first=16.0)
+            print(f"| {name} | {towards} | {lim.survived:g} | {lim.impulse / b.mass:.3f} | {lim.failed:g} | "
+                  f"{lim.failure or '-'} | {len(lim.tried)} | {time.perf_counter() - t0:.0f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
