@@ -304,3 +304,26 @@ def test_the_sweep_and_the_api_take_wbc_and_refuse_it_where_it_cannot_run(talos)
         expand({"controller": ["wbc"]}, fixed={"robot": "g1", "plant": "constrained"})
     with pytest.raises(InvalidParameter, match="k_dcm"):
         walk(talos, 1, k_dcm=1.0)
+
+
+@pytest.mark.parametrize("width", [0.08, -0.08])
+def test_g1_side_steps_walk_under_wbc_and_ct_s_slow_plan_names_the_joint_it_needs(width):
+    """4 side steps of 8 cm either way on MuJoCo's floor, at G1's wbc gait. Computed
+    torque's slow gait sways the CoM over each stance foot, and the swing sole then needs
+    an ankle roll past its 0.2618 rad limit: refused while planning, naming the joint."""
+    import pinocchio as pin
+
+    from biped_pin import UnreachableTarget
+    from biped_pin.planners.footsteps import Footstep, side_steps
+
+    b = load_robot("g1")
+    m, d = b.model, b.model.createData()
+    pin.framesForwardKinematics(m, d, b.q0)
+    feet = {s: Footstep(s, *d.oMf[m.getFrameId(b.sole_frame(s))].translation[:2]) for s in ("right", "left")}
+    steps = side_steps(feet["right"], feet["left"], 4, width)
+    log = walk(b, len(steps) - 1, controller="wbc", footsteps=steps)
+    assert log.verdict == "walks", log.verdict_line()
+    moved = log.com[-1, 1] - log.com[0, 1]
+    assert moved == pytest.approx(4 * width, abs=0.02)  # the CoM ends between the feet, 4 widths across [m]
+    with pytest.raises(UnreachableTarget, match="ankle_roll_joint at its limit"):
+        walk(b, len(steps) - 1, footsteps=steps, planner="mpc")

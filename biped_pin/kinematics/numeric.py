@@ -59,13 +59,29 @@ def solve_numeric_ik(robot: pin.RobotWrapper, tasks: Sequence[Task], q_init: Arr
         dq = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(J.shape[0]), E)
         q = pin.integrate(m, q, dq)
         q[finite] = np.clip(q[finite], lo[finite], hi[finite])
-    raise _unreachable(max_iter, worst[1], worst[0], tol)
+    raise _unreachable(max_iter, worst[1], worst[0], tol, at_limits(m, q))
 
 
-def _unreachable(max_iter: int, task: str, error: float, tol: float) -> UnreachableTarget:
+def at_limits(model: pin.Model, q: Array) -> list[str]:
+    """The joints of ``q`` at one of their position limits, as "name at its limit x rad"."""
+    out = []
+    for j in range(1, model.njoints):
+        if model.joints[j].nq != 1:
+            continue
+        i = model.joints[j].idx_q
+        lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+        if np.isfinite(lo) and np.isfinite(hi) and hi > lo:
+            for bound in (lo, hi):
+                if abs(q[i] - bound) < 1e-9:
+                    out.append(f"{model.names[j]} at its limit {bound:.4g} rad")
+    return out
+
+
+def _unreachable(max_iter: int, task: str, error: float, tol: float, limits: Sequence[str] = ()) -> UnreachableTarget:
+    why = f"against a joint limit ({', '.join(limits)})" if limits else "out of reach or against a joint limit"
     return UnreachableTarget(
         f"numerical IK did not reach its targets in {max_iter} iterations: task {task!r} still misses by "
-        f"{error:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a joint limit")
+        f"{error:.3g} (m or rad), expected < {tol:g}; the target is {why}")
 
 
 def compiled_ik():
@@ -128,10 +144,12 @@ def solve_numeric_ik_sequence(robot: pin.RobotWrapper, task_lists: Sequence[Sequ
         limited[:7] = False  # the free flyer's position and quaternion are not limited
     Q, _, failed, slot, error = ext.solve_sequence(m.saveToString(), q, frame, mask, weight, target, limited,
                                                    float(tol), int(max_iter), float(damping))
-    if failed >= 0:
-        t = task_lists[failed][slot]
+    if failed >= 0:  # the Python loop from the last sample solved names the joints at their limits
+        start = np.asarray(Q)[failed - 1] if failed > 0 else q
+        solve_numeric_ik(robot, task_lists[failed], start, tol, max_iter, damping)  # raises, naming them
+        t = task_lists[failed][slot]  # (if the Python loop converged where the compiled one did not)
         raise _unreachable(max_iter, t.name or t.frame or t.kind, error, tol)
     return np.asarray(Q)
 
 
-__all__ = ["compiled_ik", "solve_numeric_ik", "solve_numeric_ik_sequence"]
+__all__ = ["at_limits", "compiled_ik", "solve_numeric_ik", "solve_numeric_ik_sequence"]
