@@ -195,3 +195,26 @@ def test_the_sparse_qp_is_the_dense_qp(dt):
     np.testing.assert_allclose(sparse.jerk, dense.jerk, atol=1e-4)  # [m/s^3]: jerks of tens
     with pytest.raises(InvalidDesign, match="solver"):
         plan_lipm(sup, 0.85, solver="guess")
+
+
+def test_the_first_and_last_double_supports_are_set_apart_and_the_plan_ends_at_rest_after_the_last():
+    """first_ds and last_ds set the timeline's first and last double supports (the others
+    keep ds). The QP ends between the feet at rest exactly; preview control, which has no
+    end condition, comes to rest only as the last double support lasts: its CoM ends 31,
+    11 and 3.6 mm from the midpoint after 0.2, 1 and 2 s (measured), under 5 mm after 2 s."""
+    steps = straight(RIGHT, LEFT, 4, 0.2)
+    sup = timeline(RIGHT, LEFT, steps, 0.6, 0.2, SOLE, first_ds=1.5, last_ds=1.0)
+    ds = [s.end - s.start for s in sup if s.phase == "ds"]
+    assert ds[0] == pytest.approx(1.5) and ds[-1] == pytest.approx(1.0)
+    assert ds[1:-1] == pytest.approx([0.2] * (len(ds) - 2))
+    assert sup[-1].end == pytest.approx(1.5 + 5 * 0.6 + 4 * 0.2 + 1.0)
+    plan = plan_lipm(sup, 0.85)
+    np.testing.assert_allclose(plan.com[-1], sup[-1].zmp_to, atol=1e-6)
+    np.testing.assert_allclose(plan.vel[-1], 0.0, atol=1e-6)
+    off = []
+    for last in (0.2, 1.0, 2.0):
+        s_ = timeline(RIGHT, LEFT, steps, 0.6, 0.2, SOLE, first_ds=1.5, last_ds=last)
+        off.append(np.linalg.norm(preview_plan(s_, 0.85).com[-1] - s_[-1].zmp_to))
+    assert off[0] > off[1] > off[2] and off[2] < 0.005
+    with pytest.raises(InvalidParameter, match="last_ds"):
+        timeline(RIGHT, LEFT, steps, 0.6, 0.2, SOLE, last_ds=0.0)

@@ -122,7 +122,8 @@ class Support:
 
 
 def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: float, ds: float,
-             sole: Array, sole_left: Array | None = None, first_ds: float | None = None) -> list[Support]:
+             sole: Array, sole_left: Array | None = None, first_ds: float | None = None,
+             last_ds: float | None = None) -> list[Support]:
     """The supports of a walk along ``steps`` from the standing feet (see the module docstring).
 
     Args:
@@ -135,12 +136,17 @@ def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: flo
         sole_left: The left sole's, if it differs.
         first_ds: The first double support's duration [s] (``ds`` by default): the
             standstill a preview controller needs to prepare (about its preview time).
+        last_ds: The last double support's duration [s] (``ds`` by default): the weight back
+            onto both feet, the ZMP to their midpoint.
     """
     from scipy.spatial import ConvexHull
 
     _check(ss=ss, ds=ds)
     if ss <= 0 or ds <= 0:
         raise InvalidParameter(f"ss = {ss} s, ds = {ds} s: expected > 0")
+    for name, v in (("first_ds", first_ds), ("last_ds", last_ds)):
+        if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0):
+            raise InvalidParameter(f"{name} = {v!r} s, expected a finite number > 0 or None")
     polys = {"right": np.asarray(sole, dtype=float), "left": np.asarray(sole if sole_left is None else sole_left)}
     feet = {"right": right, "left": left}
 
@@ -164,8 +170,9 @@ def timeline(right: Footstep, left: Footstep, steps: Sequence[Footstep], ss: flo
         t += ss
         feet[step.side] = step
         nxt = centre(step) if k + 1 < len(steps) else (centre(feet["right"]) + centre(feet["left"])) / 2
-        out.append(Support(t, t + ds, "ds", hull(), c, nxt))
-        t += ds
+        d = ds if k + 1 < len(steps) or last_ds is None else last_ds
+        out.append(Support(t, t + d, "ds", hull(), c, nxt))
+        t += d
     return out
 
 
