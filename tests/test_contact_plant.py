@@ -6,7 +6,7 @@ import pytest
 
 mujoco = pytest.importorskip("mujoco")
 
-from biped_pin import load_robot, walk  # noqa: E402
+from biped_pin import InvalidParameter, load_robot, walk  # noqa: E402
 from biped_pin.control.gains import thesis_controllers  # noqa: E402
 from biped_pin.gait.record import build_log  # noqa: E402
 from biped_pin.gait.verdict import Criteria  # noqa: E402
@@ -158,6 +158,25 @@ def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_ye
     assert 2.0 < log.verdict_time < 2.2
 
 
+def test_with_a_double_support_at_each_change_of_base_every_law_walks_in_contact_planar(thesis):
+    """The thesis robot with its changes of base followed by a held double support (the
+    next step's first posture, both soles on the floor): computed torque, PD + gravity and
+    PID walk 2 steps on MuJoCo's sagittal floor with 0.2 s, PD with 0.3 s. PD at 0.2 s
+    still lifts its new stance sole early in the next step (measured at 2.276 s), as PD
+    and PID both lift without one (above, and docs/contact.md)."""
+    from biped_pin import WalkGait
+
+    crit = Criteria(plane="sagittal")
+    for law, T in (("ct", 0.2), ("pdg", 0.2), ("pid", 0.2), ("pd", 0.3)):
+        log = walk(thesis, 2, WalkGait(ds_duration=T), controller=law, plant="contact-planar", criteria=crit)
+        assert log.verdict == "walks", (law, T, log.verdict_line())
+        assert log.covered()[0] == 2 and log.time[-1] == pytest.approx(3 * 2.0 + 2 * T, abs=2e-3)
+    pd = walk(thesis, 2, WalkGait(ds_duration=0.2), controller="pd", plant="contact-planar", criteria=crit)
+    assert pd.verdict == "lifts" and 2.2 < pd.verdict_time < 2.4, pd.verdict_line()
+    pid = walk(thesis, 2, controller="pid", plant="contact-planar", criteria=crit)
+    assert pid.verdict == "lifts" and 2.0 < pid.verdict_time < 2.2, pid.verdict_line()
+
+
 def test_tipping_allowed_to_go_on_it_ends_when_the_sole_lifts(thesis):
     """With the tilt limit lifted, the 3-D robot tipping sideways rolls its stance sole
     past the default tilt limit, then lifts it off the floor: the verdict, and the log
@@ -206,3 +225,29 @@ def test_the_left_distribution_is_the_left_stance_models_body(thesis, seed):
     shift, _ = com_shift_at_swap(thesis, q, RIGHT_STANCE_AT_ORIGIN)
     assert np.linalg.norm(shift) > 1e-4  # the two bodies are different robots
     np.testing.assert_allclose(expected["left"] - expected["right"], shift, atol=1e-12)
+
+
+def test_the_thesis_double_support_holds_the_next_step_s_posture_in_its_frame(thesis):
+    """plan(): after each change of base a 'ds' phase of ds_duration, in the next stance's
+    frame, holding that step's first posture at rest; the steps themselves unchanged, later
+    by the double supports before them; the welded plant re-bases once per change (the
+    double support and the step after it share the stance, so the state runs on)."""
+    from biped_pin import WalkGait, plan
+
+    base, _ = plan(thesis, 2)
+    phases, transitions = plan(thesis, 2, WalkGait(ds_duration=0.2))
+    assert [p.phase for p in phases] == ["ss-right", "ds", "ss-left", "ds", "ss-right"]
+    assert [p.frame_leg for p in phases] == ["right", "left", "left", "right", "right"]
+    assert [p.start for p in phases] == pytest.approx([0.0, 2.0, 2.2, 4.2, 4.4])
+    for i in (1, 3):
+        ds, nxt = phases[i].reference, phases[i + 1].reference
+        assert np.all(ds.q == nxt.q[0]) and not ds.qd.any() and not ds.qdd.any()
+    for a, b in zip([p for p in phases if p.phase != "ds"], base):
+        np.testing.assert_array_equal(a.reference.q, b.reference.q)
+    starts = [t for t, _, new in transitions if new in (3, 4, 6, 7)]  # each later step's state begins
+    assert starts == pytest.approx([2.2, 4.4])
+    log = walk(thesis, 2, WalkGait(ds_duration=0.2), controller="ct", criteria=Criteria(plane="sagittal"))
+    assert log.verdict == "walks", log.verdict_line()
+    assert list(np.unique(log.mirrored[log.phase == "ds"])) == [False, True]
+    with pytest.raises(InvalidParameter, match="standing on both feet"):
+        plan(thesis, 2, WalkGait(ds_duration=0.2, first_ds=0.5))

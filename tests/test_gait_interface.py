@@ -27,9 +27,9 @@ def test_step_length_is_half_the_stride_in_the_cli(tmp_path):
     assert c.returncode == 2 and "not allowed with" in c.stderr and not (tmp_path / "c").exists()
 
 
-def test_ds_duration_sets_a_floating_robot_s_double_support_and_is_refused_for_the_thesis_robot(tmp_path):
-    r = run_cli("walk", "--ds-duration", "0.5", "--out", str(tmp_path / "t"))
-    assert r.returncode == 2 and "changes support instantaneously" in r.stderr
+def test_ds_duration_sets_a_floating_robot_s_double_supports_and_the_thesis_robot_s_at_its_changes_of_base(tmp_path):
+    r = run_cli("walk", "--ds-duration", "0.0005", "--out", str(tmp_path / "t"))  # not a whole number of its 1 ms
+    assert r.returncode == 2 and "--dt" in r.stderr and "double-support duration" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "t").exists()
     talos = load_robot("talos_legs")
     g = default_gait(talos)
@@ -46,7 +46,7 @@ def test_ds_duration_sets_a_floating_robot_s_double_support_and_is_refused_for_t
     ends = timing(WalkGait(stride=g.stride, ds_duration=1.0, first_ds=0.5, last_ds=3.0, cog_bound=g.cog_bound))
     assert [T for label, T in ends if label == "ds"] == pytest.approx([0.5, 1.0, 3.0], abs=0.011)
     r = run_cli("walk", "--first-ds", "0.5", "--out", str(tmp_path / "f"))
-    assert r.returncode == 2 and "argument --first-ds" in r.stderr and "instantaneously" in r.stderr
+    assert r.returncode == 2 and "argument --first-ds" in r.stderr and "standing on both feet" in r.stderr
     with pytest.raises(InvalidParameter, match="first_ds"):
         WalkGait(first_ds=0.0)
 
@@ -114,7 +114,8 @@ def test_the_largest_push_is_found_by_bisection_at_the_edge_the_scan_found(robot
 def test_timing_and_push_that_cannot_act_are_refused_before_any_walk(robot, tmp_path):
     """A push that starts after the walk's end would never act; a floating robot's double
     support must be a whole number of its 0.01 s plan steps; the sweep refuses the same at
-    parse time, and a thesis sample with double supports or a push without a contact plant."""
+    parse time, and a thesis sample with a first or last double support (it starts and ends
+    standing) or a push without a contact plant."""
     with pytest.raises(InvalidParameter, match="would never act"):
         walk(robot, 1, plant="contact-planar", push=(50.0, 51.0, (500.0, 0.0, 0.0)))
     talos = load_robot("talos_legs")
@@ -128,7 +129,8 @@ def test_timing_and_push_that_cannot_act_are_refused_before_any_walk(robot, tmp_
         assert r.returncode == 2 and words in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert not (tmp_path / "x").exists()
     for space, words in (({"push": [[50.0, 1.0, 500.0, 0.0, 0.0]], "plant": ["contact-planar"]}, "never act"),
-                         ({"ds_duration": [0.5]}, "instantaneously"),
+                         ({"first_ds": [0.5]}, "standing on both feet"),
+                         ({"ds_duration": [0.0005]}, "whole number"),
                          ({"push": [[1.0, 0.1, 10.0, 0.0, 0.0]]}, "contact plant"),
                          ({"robot": ["talos_legs"], "ds_duration": [0.015]}, "whole number")):
         with pytest.raises(InvalidParameter, match=words):

@@ -75,7 +75,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="single-support duration [s] (default 2; under wbc 0.6 for talos_legs, 0.5 for g1)")
     p.add_argument("--ds-duration", type=positive_float,
                    help="double-support duration [s] at each change of support (floating bases; default 2, under "
-                        "wbc 0.2 for talos_legs, 0.1 for g1); the thesis robot changes support instantaneously")
+                        "wbc 0.2 for talos_legs, 0.1 for g1); the thesis robot's after each change of base "
+                        "(default 0, the thesis's instantaneous change)")
     p.add_argument("--first-ds", type=positive_float,
                    help="the first double support [s] (the weight onto the first stance foot; default --ds-duration, "
                         "0.5 under wbc)")

@@ -64,11 +64,10 @@ def walk_verb(args: argparse.Namespace) -> int:
     if args.push is not None and args.plant not in ("contact-planar", "contact-3d"):
         usage(f"argument --push: a push needs a MuJoCo contact plant (--plant contact-planar or contact-3d), not "
               f"{args.plant or 'the default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
-    for flag, value in (("--ds-duration", args.ds_duration), ("--first-ds", args.first_ds),
-                        ("--last-ds", args.last_ds)):
+    for flag, value in (("--first-ds", args.first_ds), ("--last-ds", args.last_ds)):
         if value is not None and robot.base == "welded":
-            usage(f"argument {flag}: the {args.robot} robot's planner changes support instantaneously (the "
-                  "thesis's), it has no double support")
+            usage(f"argument {flag}: the {args.robot} robot starts and ends standing on both feet; its double "
+                  "supports are those at its changes of base (--ds-duration)")
     stride = 2 * args.step_length if args.step_length is not None else args.stride
     given = {k: v for k, v in (("duration", args.duration), ("stride", stride), ("apex_height", args.apex),
                                ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration),
@@ -80,7 +79,8 @@ def walk_verb(args: argparse.Namespace) -> int:
                     ("--first-ds", gait.double_support("first")), ("--last-ds", gait.double_support("last"))):
         if T > 0 and (abs(round(T / plan_dt) * plan_dt - T) > 1e-9 * T or plan_dt > T):
             if robot.base == "welded":
-                usage(f"argument --dt: {plan_dt} s does not divide the single-support duration {T} s")
+                what = "single-support" if flag == "--duration" else "double-support"
+                usage(f"argument --dt: {plan_dt} s does not divide the {what} duration {T} s")
             usage(f"argument {flag}: {T} s is not a whole number of the {args.robot} robot's {plan_dt} s plan steps")
     if args.distance is not None:
         if args.distance < gait.advance:
@@ -99,13 +99,14 @@ def walk_verb(args: argparse.Namespace) -> int:
     if footsteps is not None:
         n = len(footsteps) - 1
     controller = args.controller or "ct"
-    samples = walk_samples(n, gait, args.dt)
+    ends = robot.base == "floating"
+    samples = walk_samples(n, gait, args.dt, ends)
     if samples > MAX_WALK_SAMPLES:  # before the walk's phases are even listed
         what = "--steps/--duration/--dt" + ("" if robot.base == "welded" else "/--ds-duration/--first-ds/--last-ds")
         usage(f"arguments {what}: {n} steps, {samples * args.dt:.3g} s of walk at {args.dt} s make {samples:.3g} "
               f"samples, more than {MAX_WALK_SAMPLES:.0e}")
     try:
-        check_push_time(args.push, n, gait, args.dt)
+        check_push_time(args.push, n, gait, args.dt, ends)
     except InvalidParameter as exc:
         usage(f"argument --push: {exc}")
     machine = StepStateMachine(n)

@@ -3,7 +3,8 @@
 A periodic walk from the thesis's numbers (docs/gait.md has the derivation):
 the torso point sweeps from -a to +a about the stance ankle in each single
 support, the swing foot travels from the previous footprint to the next, and
-the change of base is instantaneous. Continuity of the CoG across a change of
+the change of base is instantaneous (or, with ``ds_duration``, a held double
+support follows it). Continuity of the CoG across a change of
 base needs a footprint spacing s = 2a; Table 4.2's "longitud de paso" of 0.3 m
 is the swing foot's travel per step, 2s (a stride), so s = 0.15 m and
 a = 0.075 m, 5 mm short of section 3.4's 0.08 m. The first step starts from
@@ -25,7 +26,7 @@ from biped_pin.kinematics.closed_form import task_position
 from biped_pin.planners import Gait, SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains, step_references
 from biped_pin.robot.thesis import BipedRobot
 from biped_pin.sim.plant import PlannedPhase
-from biped_pin.sim.welded import joint_trajectory
+from biped_pin.sim.welded import JointTrajectory, joint_trajectory
 
 
 def phase_gait(robot: BipedRobot, g: WalkGait, kind: str, z_cg: float) -> tuple[Gait, float]:
@@ -95,7 +96,7 @@ def _gains(pendulum: SpringFootPendulum, poles: tuple[float, ...], observer_pole
 def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt: float,
                 pendulum: SpringFootPendulum, poles: Sequence[float], observer_poles: Sequence[float],
                 planner: str = "thesis") -> list[PlannedPhase]:
-    """The single supports of the thesis walk, their references in each stance frame.
+    """The phases of the thesis walk, their references in each stance frame.
 
     The state machine is advanced through the walk; its transitions are the walk's.
     ``planner``: the spring-foot pendulum of section 3.4 (``"thesis"``), or the
@@ -104,14 +105,22 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
     control is not offered here: it has no terminal condition, and the thesis's
     instantaneous change of base needs each step to end where the next one starts.
 
+    ``gait.ds_duration`` > 0 adds a double support at each change of base: the next
+    step's first posture held that long, both soles on the floor, in the new stance's
+    frame (the thesis's change of base is instantaneous, 0).
+
     Raises:
-        InvalidParameter: A gait with double supports (the welded base has none).
+        InvalidParameter: A first or last double support (the walk starts and ends
+            standing), or a double support that is not a whole number of ``dt``.
         UnreachableStep, UnreachableTarget: The gait asks more than the legs reach.
     """
-    if gait.ds_duration != 0 or gait.first_ds is not None or gait.last_ds is not None:
-        raise InvalidParameter(f"gait.ds_duration = {gait.ds_duration} s, first_ds = {gait.first_ds}, last_ds = "
-                               f"{gait.last_ds}: the thesis robot's welded base changes support instantaneously, "
-                               "expected 0, None and None")
+    if gait.first_ds is not None or gait.last_ds is not None:
+        raise InvalidParameter(f"gait first_ds = {gait.first_ds}, last_ds = {gait.last_ds}: the thesis robot starts and "
+                               "ends standing on both feet, its double supports are those at its changes of base "
+                               "(ds_duration); expected None and None")
+    ds = float(gait.ds_duration)
+    if ds > 0 and (abs(round(ds / dt) * dt - ds) > 1e-9 * ds or dt > ds):
+        raise InvalidParameter(f"gait ds_duration = {ds} s is not a whole number of the plan's {dt} s steps")
     k_fb, l_obs = _gains(pendulum, tuple(poles), tuple(observer_poles))
     z_cg = float(task_position(robot.q0)[2])
     steps = [(st, *STEP_STATES[st]) for st in machine.sequence() if st in STEP_STATES]
@@ -119,8 +128,6 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
     x_state = None  # the pendulum's state, carried across a change of base
     t_offset = 0.0
     for state, kind, leg in steps:
-        while machine.state != state:
-            machine.advance(t_offset)
         gph, x_target = phase_gait(robot, gait, kind, z_cg)
         if x_state is None:
             x0 = pendulum.equilibrium(float(task_position(robot.q0)[0]))
@@ -134,6 +141,18 @@ def plan_welded(robot: BipedRobot, machine: StepStateMachine, gait: WalkGait, dt
             plan = _lipm_step(robot, float(x0[0]), x_target, gait.duration, dt, z_cg)  # type: ignore[assignment]
         refs = step_references(gph, plan)
         jt = joint_trajectory(refs, params=robot.params)
+        if phases and ds > 0:
+            # A double support after the change of base: both soles on the floor, the next
+            # step's first posture held in its stance frame (the CoG is between the feet).
+            n = int(round(ds / dt))
+            held = np.repeat(jt.q[:1], n + 1, axis=0)
+            zero = np.zeros_like(held)
+            phases.append(PlannedPhase(machine.state, "ds", "ds", t_offset,
+                                       JointTrajectory(np.arange(n + 1, dtype=np.float64) * dt, held, zero, zero.copy()),
+                                       np.repeat(refs.cog[0][:1, :3], n + 1, axis=0), stance=leg))
+            t_offset += n * dt
+        while machine.state != state:
+            machine.advance(t_offset)
         phases.append(PlannedPhase(state, f"ss-{leg}", kind, t_offset, jt, refs.cog[0][:, :3].copy()))
         t_offset += gait.duration
         x_state = plan.state[-1]

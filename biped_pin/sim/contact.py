@@ -198,7 +198,7 @@ class ContactPlant:
             return self._cut(*buffers, 1, bank, failure)
         k = 0
         for i, ph in enumerate(phases):
-            left = ph.phase == "ss-left"
+            left = ph.frame_leg == "left"
             controller.reset()
             ref = ph.reference
             for s in range(0 if i == 0 else 1, ref.time.size):

@@ -42,7 +42,11 @@ class WeldedPlant:
 
     def run(self, biped, phases: Sequence[PlannedPhase], controller: Controller | str,
             motors: MotorBank | None, dt: float, progress: Progress = None) -> PlantRun:
-        """Simulate each single support from where the last one ended, re-basing between them."""
+        """Simulate each phase from where the last one ended, re-basing where the stance leg
+        changes. In a double support (the thesis robot's ``ds_duration``) the next stance is
+        welded and the other sole rests on the floor on its joints' torques alone: this
+        plant cannot share the load between the feet (a contact plant does).
+        """
         if isinstance(controller, str):
             raise InvalidParameter("the welded plant takes a Controller; the engine resolves names")
         stance = RIGHT_STANCE_AT_ORIGIN
@@ -72,7 +76,7 @@ class WeldedPlant:
                 progress(i + 1, len(phases))
             if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
                 break  # the state diverged: the run ends here, the verdict says so
-            if i < len(phases) - 1:
+            if i < len(phases) - 1 and phases[i + 1].frame_leg != ph.frame_leg:
                 # Change of base (2.39)-(2.40): the same posture, the other foot as base;
                 # every pitch rate read from the other end of the chain.
                 q, stance = swap_support(biped, q, stance)

@@ -40,6 +40,8 @@ class PlannedPhase:
         start: Its start time in the walk [s].
         reference: Joint references, their times relative to ``start`` [s].
         cog_ref: The planner's point per reference sample, in the base frame [m] (n, 3).
+        stance: The leg whose frame a welded robot's references are in: its single support's
+            (None) or, in the thesis robot's double support, the next single support's leg.
     """
 
     state: int
@@ -48,6 +50,16 @@ class PlannedPhase:
     start: float
     reference: JointTrajectory
     cog_ref: Array
+    stance: str | None = None
+
+    @property
+    def frame_leg(self) -> str:
+        """The leg whose frame the references are in (the stance leg; "right" for a
+        floating robot's double support, whose references are in the world).
+        """
+        if self.stance is not None:
+            return self.stance
+        return self.phase[3:] if self.phase.startswith("ss-") else "right"
 
 
 @dataclass(frozen=True)

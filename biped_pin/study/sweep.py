@@ -114,9 +114,10 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     from biped_pin.sim.factory import CONTACT_PLANTS
 
     thesis = sample.get("robot", "thesis") == "thesis"
-    if thesis and any(k in sample for k in ("ds_duration", "first_ds", "last_ds")):
-        raise InvalidParameter(f"sample {dict(sample)}: the thesis robot changes support instantaneously; it takes no "
-                               "ds_duration, first_ds or last_ds")
+    if thesis and any(k in sample for k in ("first_ds", "last_ds")):
+        raise InvalidParameter(f"sample {dict(sample)}: the thesis robot starts and ends standing on both feet; its "
+                               "double supports are those at its changes of base (ds_duration), it takes no first_ds "
+                               "or last_ds")
     wbc = sample.get("controller") == "wbc"
     if thesis and wbc:
         raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances a floating base, not the thesis robot")
@@ -134,10 +135,12 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
     if not thesis:
         check_double_supports(gait)
-    n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]))
+    else:  # the thesis robot's plan is sampled at the control period
+        check_double_supports(gait, float(sample["dt"]))
+    n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]), not thesis)
     if n > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
-    check_push_time(push_value(sample), int(sample["n_steps"]), gait, float(sample["dt"]))
+    check_push_time(push_value(sample), int(sample["n_steps"]), gait, float(sample["dt"]), not thesis)
 
 
 MAX_SAMPLES = 100_000
