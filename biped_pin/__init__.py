@@ -68,7 +68,7 @@ _EXPORTS: dict[str, str] = {
     "optimise_excitation": "biped_pin.ident.optimal_excitation",
     # walks and studies
     "plan": "biped_pin.gait.engine",
-    "expand": "biped_pin.study.sweep",
+    "expand": "biped_pin.study.space",
     "sweep": "biped_pin.study.sweep",
     "largest_push": "biped_pin.study.push_limit",
     "PushLimit": "biped_pin.study.push_limit",

@@ -88,7 +88,7 @@ def test_the_readme_names_every_sweep_parameter():
     import re
     from pathlib import Path
 
-    from biped_pin.study.sweep import PARAMETERS
+    from biped_pin.study.space import PARAMETERS
 
     text = Path(__file__).resolve().parents[1].joinpath("README.md").read_text(encoding="utf-8")
     para = text[text.index("Parameters: gait"):].split("Each row reports")[0]

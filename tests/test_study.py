@@ -10,7 +10,8 @@ import pytest
 
 from biped_pin import InvalidParameter
 from biped_pin.study.files import load_space
-from biped_pin.study.sweep import METRICS, expand, sample_id, sweep
+from biped_pin.study.space import expand
+from biped_pin.study.sweep import METRICS, sample_id, sweep
 from tests.helpers import require_extension
 
 SPACE = {"stride": [0.2, 0.3], "controller": ["ct", "pd"]}

@@ -19,8 +19,9 @@ SECONDS_PER_PHASE = 1.0  # [s] a 2 s single support of the thesis walk at 1 kHz 
 def sweep_verb(args: argparse.Namespace) -> int:
     from biped_pin.errors import InvalidParameter
     from biped_pin.study.files import load_space, plot_metric, write_table
+    from biped_pin.study.space import PARAMETERS, expand
     from biped_pin.study.store import foreign_rows
-    from biped_pin.study.sweep import METRICS, PARAMETERS, expand, sample_id, sweep
+    from biped_pin.study.sweep import METRICS, sample_id, sweep
 
     out = output_file(args.out, "--out")
     if out.suffix not in (".parquet", ".csv"):
