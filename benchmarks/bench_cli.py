@@ -1,10 +1,11 @@
 """What a user waits for at the command line: verbs against the API, each in a fresh interpreter.
 
 Run: ``.venv/bin/python benchmarks/bench_cli.py [--repeat N]``. Prints the medians of
-wall time (imports included) of ``biped-pin --help``, ``errata`` and the default walk
-(``walk --judge sagittal``: log, CSV, figures and replay), of the same walk through the
-API in a fresh interpreter (the baseline), and of the walk's outputs one by one from a
-saved log; the ratios are against the API walk.
+wall time (imports included) of ``biped-pin --help``, ``errata``, the default walk
+(``walk --judge sagittal``: its log) and the same with every output (``--all``: the log,
+CSV, figures and replay), of the same walk through the API in a fresh interpreter (the
+baseline), and of the walk's outputs one by one from a saved log; the ratios are
+against the API walk.
 """
 
 from __future__ import annotations
@@ -51,7 +52,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         rows = {
             "API walk, fresh interpreter (the baseline)": [py, "-c", API_WALK],
-            "biped-pin walk --judge sagittal (all outputs)": [*cli, "walk", "--judge", "sagittal", "--out", tmp + "/w"],
+            "biped-pin walk --judge sagittal (the log)": [*cli, "walk", "--judge", "sagittal", "--out", tmp + "/l"],
+            "biped-pin walk --judge sagittal --all": [*cli, "walk", "--judge", "sagittal", "--all", "--out", tmp + "/w"],
             "biped-pin errata": [*cli, "errata"],
             "biped-pin --help": [*cli, "--help"],
         }
@@ -65,11 +67,11 @@ def main(argv=None) -> int:
                 parts.setdefault(name, []).append(float(value))
     base = medians["API walk, fresh interpreter (the baseline)"]
     print(f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, medians of {args.repeat}")
-    print(f"{'what':<48}{'median [s]':>12}{'vs the API walk':>18}")
+    print(f"{'what':<52}{'median [s]':>12}{'vs the API walk':>18}")
     for name, value in medians.items():
-        print(f"{name:<48}{value:>12.2f}{value / base:>18.2f}")
+        print(f"{name:<52}{value:>12.2f}{value / base:>18.2f}")
     for name, values in parts.items():
-        print(f"{'  of which, from a saved log: ' + name:<48}{statistics.median(values):>12.2f}")
+        print(f"{'  of which, from a saved log: ' + name:<52}{statistics.median(values):>12.2f}")
     return 0
 
 

@@ -327,3 +327,30 @@ def test_g1_side_steps_walk_under_wbc_and_ct_s_slow_plan_names_the_joint_it_need
     assert moved == pytest.approx(4 * width, abs=0.02)  # the CoM ends between the feet, 4 widths across [m]
     with pytest.raises(UnreachableTarget, match="ankle_roll_joint at its limit"):
         walk(b, len(steps) - 1, footsteps=steps, planner="mpc")
+
+
+def test_wbc_refuses_the_stop_and_go_planner_and_double_supports_of_zero_where_they_cannot_be(tmp_path):
+    """Found by a probe: wbc with the thesis planner bounced G1 off the floor (0.2 s) and
+    failed Talos's IK; a floating robot's --ds-duration 0 failed after loading (exit 1);
+    the thesis robot's documented default, 0, was refused by the CLI and the sweep."""
+    from biped_pin import WalkGait, expand
+    from tests.helpers import run_cli
+
+    with pytest.raises(InvalidParameter, match="planner 'thesis'"):
+        walk(load_robot("g1"), 1, controller="wbc", planner="thesis")
+    with pytest.raises(InvalidParameter, match="LIPM planner"):
+        expand({"planner": ["thesis"]}, fixed={"robot": "g1", "controller": "wbc"})
+    with pytest.raises(InvalidParameter, match="needs double supports"):
+        expand({"ds_duration": [0.0]}, fixed={"robot": "g1"})
+    assert [s["ds_duration"] for s in expand({"ds_duration": [0.0, 0.2]})] == [0.0, 0.2]
+    for args, flag in ((["--robot", "g1", "--controller", "wbc", "--planner", "thesis"], "--planner"),
+                       (["--robot", "talos_legs", "--ds-duration", "0"], "--ds-duration")):
+        out = run_cli("walk", *args, "--out", str(tmp_path / "o"), cwd=tmp_path)
+        assert out.returncode == 2 and flag in out.stderr and len(out.stderr.strip().splitlines()) == 1, out.stderr
+    out = run_cli("walk", "--ds-duration", "0", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path / "t"),
+                  cwd=tmp_path)
+    assert out.returncode == 0 and "minimum sagittal ZMP margin" in out.stdout, out.stderr
+    from biped_pin import Criteria
+
+    zero = walk(load_robot(), 1, WalkGait(ds_duration=0.0), criteria=Criteria(plane="sagittal"))
+    assert zero.walks and zero.time[-1] == pytest.approx(4.0) and "ds" not in set(zero.phase)

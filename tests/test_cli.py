@@ -20,10 +20,14 @@ def test_help_on_every_verb(verb):
 
 
 def test_walk_writes_every_output(tmp_path):
-    out = run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path))
+    out = run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--out", str(tmp_path / "log"))
+    assert out.returncode == 0, out.stderr
+    assert sorted(p.name for p in (tmp_path / "log").iterdir()) == [".biped-pin-walk-outputs", "walk.npz"]
+    assert "replay" not in out.stdout  # the log alone by default; the rest on request
+    out = run("walk", "--steps", "1", "--controller", "pdg", "--judge", "sagittal", "--all", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "verdict: walks"
-    names = sorted(p.name for p in tmp_path.iterdir())
+    names = sorted(p.name for p in tmp_path.iterdir() if p.name != "log")
     assert names == [".biped-pin-walk-outputs", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
                      "walk_margins.png", "walk_reaction_torque.png"]
     assert "walked 1 of 1 steps: its CoM moved 0.15 m" in out.stdout and "replay.html" in out.stdout
@@ -151,7 +155,7 @@ def test_robots_verb():
 
 
 def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path):
-    out = run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(tmp_path))
+    out = run("walk", "--robot", "talos_legs", "--steps", "1", "--all", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr
     assert sorted(p.name for p in tmp_path.iterdir() if p.name != ".biped-pin-walk-outputs") == [
         "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png", "walk_margins.png"]
@@ -180,11 +184,25 @@ def test_a_signal_stops_the_view_server(tmp_path, sig, code):
     first = proc.stdout.readline()
     assert "http://127.0.0.1:" in first
     port = int(first.split("127.0.0.1:")[1].split("/")[0])
+
+    def servers() -> set[int]:  # this view's own server processes (other runs' may be on the machine)
+        rows = subprocess.run(["ps", "-eo", "pid,ppid,args"], capture_output=True, text=True).stdout.splitlines()[1:]
+        return {int(r.split()[0]) for r in rows if "biped_pin.viewer.server" in r and int(r.split()[1]) == proc.pid}
+
+    mine = servers()
+    assert mine, "the view's server process"
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == code, err
-    eventually(lambda: "biped_pin.viewer.server" not in subprocess.run(["ps", "-eo", "args"], capture_output=True,
-                                                                      text=True).stdout, "the view server gone")
+
+    def alive(pid: int) -> bool:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return not open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0] == "Z"
+
+    eventually(lambda: not any(alive(p) for p in mine), "the view server gone")
     import socket
 
     with socket.socket() as s:  # nobody listens on the page's port any more
@@ -215,10 +233,10 @@ def test_a_failed_walk_leaves_no_folder_and_a_new_run_no_stale_file(tmp_path):
     out = run("walk", "--steps", "1", "--stride", "0.9", "--out", str(tmp_path / "new"))
     assert out.returncode == 1 and not (tmp_path / "new").exists()
     folder = tmp_path / "o"
-    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(folder)).returncode == 0
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--all", "--out", str(folder)).returncode == 0
     assert (folder / "walk_reaction_torque.png").exists()
     (folder / "mine.txt").write_text("not biped-pin's")
-    assert run("walk", "--robot", "talos_legs", "--steps", "1", "--out", str(folder)).returncode == 0
+    assert run("walk", "--robot", "talos_legs", "--steps", "1", "--all", "--out", str(folder)).returncode == 0
     names = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
     # The thesis walk's reaction-torque figure is gone with the thesis run; the user's file stays.
     assert names == ["mine.txt", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",
@@ -478,7 +496,7 @@ def test_a_full_disk_names_the_output_it_could_not_write(tmp_path, monkeypatch, 
 
     monkeypatch.setattr(biped_pin.viewer, "export_replay", full)  # the last write inside the staging block
     out = tmp_path / "o"
-    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)]) == 1
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--all", "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"biped-pin: error: {os.strerror(errno.ENOSPC)}: {out}"], err
     assert not out.exists()
@@ -497,7 +515,7 @@ def test_a_full_disk_names_the_output_not_the_staging_folder(tmp_path, monkeypat
 
     monkeypatch.setattr(biped_pin.viewer, "export_replay", full)
     out = tmp_path / "o"
-    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)]) == 1
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--all", "--out", str(out)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert err == [f"biped-pin: error: {os.strerror(errno.ENOSPC)}: {out / 'replay.html'}"], err
 
@@ -515,7 +533,7 @@ def test_a_killed_runs_leftovers_are_cleared_and_a_second_run_at_once_is_refused
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0
     names = sorted(p.name for p in out.iterdir())
     assert not [n for n in names if n.startswith((".staging", ".biped-pin.lock"))], names
-    first = subprocess.Popen([*CLI, "walk", "--steps", "2", "--judge", "sagittal", "--out", str(out)],
+    first = subprocess.Popen([*CLI, "walk", "--steps", "8", "--judge", "sagittal", "--all", "--out", str(out)],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     eventually(lambda: (out / ".biped-pin.lock").exists(), "the first run holds the folder")
     second = run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out))

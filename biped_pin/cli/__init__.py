@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"biped-pin {__version__}")
     sub = parser.add_subparsers(dest="verb", required=True, parser_class=Parser)
 
-    p = sub.add_parser("walk", help="simulate a walk; write the log, figures and a replay")
+    p = sub.add_parser("walk", help="simulate a walk; write its log (and, on request, figures, a replay, a CSV)")
     how = p.add_mutually_exclusive_group()
     how.add_argument("--steps", type=positive_int, default=4, help="changes of base (default 4)")
     how.add_argument("--distance", type=nonnegative_float, help="walk towards a target this far ahead [m]")
@@ -73,7 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--dt", type=positive_float, default=1e-3, help="control period [s] (default 0.001)")
     p.add_argument("--duration", type=positive_float,
                    help="single-support duration [s] (default 2; under wbc 0.6 for talos_legs, 0.5 for g1)")
-    p.add_argument("--ds-duration", type=positive_float,
+    p.add_argument("--ds-duration", type=nonnegative_float,
                    help="double-support duration [s] at each change of support (floating bases; default 2, under "
                         "wbc 0.2 for talos_legs, 0.1 for g1); the thesis robot's after each change of base "
                         "(default 0, the thesis's instantaneous change)")
@@ -89,11 +89,15 @@ def build_parser() -> argparse.ArgumentParser:
                              "robot, 0.1 for the others; under wbc 0.25 for talos_legs, 0.2 for g1)")
     length.add_argument("--stride", type=positive_float,
                         help="swing-foot travel per step, twice the step length [m] (default 0.3 for the thesis "
-                             "robot, 0.2 for the others)")
+                             "robot, 0.2 for the others; under wbc 0.5 for talos_legs, 0.4 for g1)")
     p.add_argument("--apex", type=positive_float, help="swing-foot apex [m] (default 0.04)")
     p.add_argument("--lateral-shift", type=positive_float,
                    help="torso-point lateral travel [m] (default 0.04)")
-    p.add_argument("--out", default="out", help="output folder (default: out)")
+    p.add_argument("--out", default="out", help="output folder (default: out); the log walk.npz is always written")
+    p.add_argument("--figures", action="store_true", help="also write the walk's four figures (PNG)")
+    p.add_argument("--replay", action="store_true", help="also write replay.html, the browser replay")
+    p.add_argument("--csv", action="store_true", help="also write walk.csv, the log as a table")
+    p.add_argument("--all", action="store_true", help="write every output: the log, the CSV, the figures, the replay")
     p.add_argument("--robot", default="thesis", help="robot to walk (default thesis; see 'biped-pin robots')")
     p.add_argument("--max-steps", type=positive_int, default=200, help="the most steps accepted (default 200)")
     p.add_argument("--plant", default=None,
@@ -106,7 +110,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "walk; contact plants")
     feet = p.add_mutually_exclusive_group()
     feet.add_argument("--side-steps", type=side_step, metavar="M",
-                      help="--steps side steps of M metres (negative: to the right); floating bases, LIPM planners")
+                      help="--steps side steps of M metres (negative: to the right), each moving both feet (2 x --steps "
+                           "footsteps, 2 x --steps - 1 changes of support); floating bases, LIPM planners")
     feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default=None,
                    help="CoM planner: the thesis's pendulum (default), ZMP preview control (floating bases) or the "

@@ -26,9 +26,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     from biped_pin.gait.params import steps_for_distance
     from biped_pin.gait.state_machine import STEP_STATES, StepStateMachine
     from biped_pin.gait.verdict import Criteria
-    from biped_pin.plots.walk import walk_figures
     from biped_pin.robot.registry import REGISTRY, load_robot
-    from biped_pin.viewer import export_replay
 
     if args.robot not in REGISTRY:
         usage(f"argument --robot: unknown robot {args.robot!r}; expected one of {sorted(REGISTRY)}")
@@ -53,6 +51,9 @@ def walk_verb(args: argparse.Namespace) -> int:
     if args.controller == "wbc":
         if args.plant not in (None, "contact-3d"):
             usage(f"argument --plant: {args.plant!r}: wbc balances on MuJoCo's floor, expected contact-3d")
+        if args.planner == "thesis":
+            usage("argument --planner: 'thesis' stops the CoM at each step; wbc balances a continuous walk from a "
+                  "LIPM planner, expected mpc (its default) or preview")
         args.plant = "contact-3d"
     if args.plant is not None:
         from biped_pin.sim.factory import get_plant
@@ -64,6 +65,9 @@ def walk_verb(args: argparse.Namespace) -> int:
     if args.push is not None and args.plant not in ("contact-planar", "contact-3d"):
         usage(f"argument --push: a push needs a MuJoCo contact plant (--plant contact-planar or contact-3d), not "
               f"{args.plant or 'the default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
+    if args.ds_duration == 0 and robot.base == "floating":
+        usage(f"argument --ds-duration: 0 s: the {args.robot} robot needs double supports to carry its CoM from one "
+              "foot to the other, expected > 0")
     for flag, value in (("--first-ds", args.first_ds), ("--last-ds", args.last_ds)):
         if value is not None and robot.base == "welded":
             usage(f"argument {flag}: the {args.robot} robot starts and ends standing on both feet; its double "
@@ -102,7 +106,8 @@ def walk_verb(args: argparse.Namespace) -> int:
     ends = robot.base == "floating"
     samples = walk_samples(n, gait, args.dt, ends)
     if samples > MAX_WALK_SAMPLES:  # before the walk's phases are even listed
-        what = "--steps/--duration/--dt" + ("" if robot.base == "welded" else "/--ds-duration/--first-ds/--last-ds")
+        what = "--steps/--duration/--dt" + ("/--ds-duration/--first-ds/--last-ds" if robot.base == "floating"
+                                            else "/--ds-duration" if gait.ds_duration > 0 else "")
         usage(f"arguments {what}: {n} steps, {samples * args.dt:.3g} s of walk at {args.dt} s make {samples:.3g} "
               f"samples, more than {MAX_WALK_SAMPLES:.0e}")
     try:
@@ -118,15 +123,22 @@ def walk_verb(args: argparse.Namespace) -> int:
                    planner=args.planner, footsteps=footsteps, max_steps=args.max_steps, push=args.push,
                    k_dcm=args.k_dcm)
         log.save(folder / "walk.npz")
-        log.save_csv(folder / "walk.csv")
-        walk_figures(log, folder, getattr(robot, "params", None))
-        export_replay(robot, log, folder / "replay.html")
+        if args.csv or args.all:
+            log.save_csv(folder / "walk.csv")
+        if args.figures or args.all:  # matplotlib loads only for them
+            from biped_pin.plots.walk import walk_figures
+
+            walk_figures(log, folder, getattr(robot, "params", None))
+        if args.replay or args.all:
+            from biped_pin.viewer import export_replay
+
+            export_replay(robot, log, folder / "replay.html")
     if args.push is not None:
         t0, t1, f = args.push
         print(f"pushed with ({f[0]:g}, {f[1]:g}, {f[2]:g}) N from t = {t0:g} s to {t1:g} s "
               f"({math.hypot(*f) * (t1 - t0):.3g} N s)")
     print(summary_line(robot.name, n, log))
-    report(stage.written, out / "replay.html")
+    report(stage.written, out / "replay.html" if args.replay or args.all else None)
     print(f"verdict: {log.verdict_line()}")
     return 0 if log.walks else 1
 
@@ -140,8 +152,13 @@ def summary_line(name: str, n_steps: int, log) -> str:
     z, tz, ph = log.min_margin("zmp")
     until = "" if log.walks else f" until its verdict at t = {log.verdict_time:.3f} s"
     return (f"{name} walked {done} of {n_steps} steps{until}: its CoM moved {travel:.2f} m in {walked:.1f} s with "
-            f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {s * 1e3:.1f} mm at t = {ts:.2f} s; "
-            f"in the support polygon {z * 1e3:.1f} mm at t = {tz:.2f} s ({ph})")
+            f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {mm(s)} mm at t = {ts:.2f} s; "
+            f"in the support polygon {mm(z)} mm at t = {tz:.2f} s ({ph})")
+
+
+def mm(metres: float) -> str:
+    """A margin [m] in mm to 0.1 mm, with no "-0.0" for a margin that rounds to zero."""
+    return f"{round(metres * 1e3, 1) + 0.0:.1f}"
 
 
 def is_loopback(host: str) -> bool:

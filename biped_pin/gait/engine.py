@@ -216,6 +216,10 @@ def walk(
         raise InvalidParameter(f"controller = {controller!r}, expected one of {list(CONTROLLERS)} or a Controller")
     if planner is None:
         planner = "mpc" if controller == "wbc" else "thesis"
+    if controller == "wbc" and planner == "thesis":
+        raise InvalidParameter("controller 'wbc' with planner 'thesis': the whole-body QP balances a continuous walk "
+                               "from a LIPM planner; the thesis's pendulum stops the CoM at each step and carries it "
+                               "across in blended double supports; expected planner 'mpc' (the default) or 'preview'")
     g = default_gait(robot, controller if isinstance(controller, str) else "ct") if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")

@@ -78,6 +78,10 @@ def _check_value(name: str, value: Any) -> None:
         if not isinstance(value, int) or isinstance(value, bool) or not 1 <= value <= MAX_STEPS:
             raise InvalidParameter(f"parameter n_steps = {value!r}, expected a whole number from 1 to {MAX_STEPS}")
         return
+    if name == "ds_duration":  # 0: the thesis robot's instantaneous change of base
+        if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value < 0:
+            raise InvalidParameter(f"parameter ds_duration = {value!r} s, expected a finite number >= 0")
+        return
     if name == "k_dcm":
         if not isinstance(value, (int, float)) or isinstance(value, bool) or not math.isfinite(value) or value < 0:
             raise InvalidParameter(f"parameter k_dcm = {value!r} 1/s, expected a finite number >= 0")
@@ -106,6 +110,9 @@ def _check_size(sample: Mapping[str, Any]) -> None:
         raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances a floating base, not the thesis robot")
     if "k_dcm" in sample and not wbc:
         raise InvalidParameter(f"sample {dict(sample)}: k_dcm is the gain of controller 'wbc'")
+    if wbc and sample.get("planner") == "thesis":
+        raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances a continuous walk from a LIPM "
+                               "planner, planner = 'mpc' or 'preview'")
     if wbc and sample.get("plant", "contact-3d") != "contact-3d":
         raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances on MuJoCo's floor, plant = "
                                "'contact-3d'")
@@ -117,6 +124,8 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     timing = ("duration", "stride", "ds_duration", "first_ds", "last_ds")
     gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
     if not thesis:
+        if gait.ds_duration <= 0:
+            raise InvalidParameter(f"sample {dict(sample)}: a floating robot needs double supports, ds_duration > 0")
         check_double_supports(gait)
     else:  # the thesis robot's plan is sampled at the control period
         check_double_supports(gait, float(sample["dt"]))
