@@ -710,3 +710,10 @@ def test_view_for_a_very_long_time_sleeps_in_chunks(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "Traceback" not in err, err
+
+
+def test_the_summary_prints_margins_without_minus_zero_and_says_when_there_is_no_zmp():
+    from biped_pin.cli.walk import mm
+
+    assert mm(-1e-5) == "0.0 mm" and mm(-0.0) == "0.0 mm" and mm(0.0274) == "27.4 mm" and mm(-0.0016) == "-1.6 mm"
+    assert mm(float("-inf")).startswith("none (no ZMP")

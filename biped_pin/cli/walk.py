@@ -152,13 +152,17 @@ def summary_line(name: str, n_steps: int, log) -> str:
     z, tz, ph = log.min_margin("zmp")
     until = "" if log.walks else f" until its verdict at t = {log.verdict_time:.3f} s"
     return (f"{name} walked {done} of {n_steps} steps{until}: its CoM moved {travel:.2f} m in {walked:.1f} s with "
-            f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {mm(s)} mm at t = {ts:.2f} s; "
-            f"in the support polygon {mm(z)} mm at t = {tz:.2f} s ({ph})")
+            f"{log.controller} ({log.plant} plant); minimum sagittal ZMP margin {mm(s)} at t = {ts:.2f} s; "
+            f"in the support polygon {mm(z)} at t = {tz:.2f} s ({ph})")
 
 
 def mm(metres: float) -> str:
-    """A margin [m] in mm to 0.1 mm, with no "-0.0" for a margin that rounds to zero."""
-    return f"{round(metres * 1e3, 1) + 0.0:.1f}"
+    """A margin [m] as "x.x mm" (no "-0.0"), or, where the soles carried nothing (no ZMP:
+    the margin is -inf), says so.
+    """
+    if not math.isfinite(metres):
+        return "none (no ZMP: the ground would have had to pull)"
+    return f"{round(metres * 1e3, 1) + 0.0:.1f} mm"
 
 
 def is_loopback(host: str) -> bool:
