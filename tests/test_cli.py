@@ -717,3 +717,15 @@ def test_the_summary_prints_margins_without_minus_zero_and_says_when_there_is_no
 
     assert mm(-1e-5) == "0.0 mm" and mm(-0.0) == "0.0 mm" and mm(0.0274) == "27.4 mm" and mm(-0.0016) == "-1.6 mm"
     assert mm(float("-inf")).startswith("none (no ZMP")
+
+
+@pytest.mark.parametrize("args, words", [
+    (["walk", "--steps", "1", "--plant", "contact-planar", "--push", "-1,0.1,10,0,0"], "push from -1.0 s"),
+    (["identify", "x.npz", "--noise", "-1e-4,0.05"], "--noise"),
+])
+def test_a_negative_value_is_judged_by_its_option_not_read_as_an_option(tmp_path, args, words):
+    """argparse reads "-1,0.1,..." as an option ("expected one argument"); the option's own
+    check names what is wrong with it."""
+    out = run(*args, cwd=tmp_path)
+    assert out.returncode == 2 and words in out.stderr and "expected one argument" not in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1

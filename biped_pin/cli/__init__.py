@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from collections.abc import Sequence
 
@@ -181,6 +182,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+NEGATIVE_VALUED = ("--push", "--noise", "--side-steps", "--to")
+"""Options whose comma-separated value may start with a minus sign (argparse would read
+"-1,0.1,..." as an option of its own)."""
+
+
+def negative_values(argv: list[str]) -> list[str]:
+    """``--push -1,...`` as ``--push=-1,...``, so that the option's own check judges it."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a in NEGATIVE_VALUED and i + 1 < len(argv) and re.match(r"-[0-9.]", argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code. The first SIGINT or SIGTERM
     interrupts the verb (any after it is ignored while it cleans up), and whatever
@@ -188,7 +209,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     with first_signal_only():
         try:
-            args = build_parser().parse_args(argv)
+            args = build_parser().parse_args(negative_values(sys.argv[1:] if argv is None else list(argv)))
             return int(args.func(args))
         except BipedError as exc:
             print(f"biped-pin: error: {exc}", file=sys.stderr)
