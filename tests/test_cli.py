@@ -52,7 +52,7 @@ def test_bad_arguments_exit_2_with_one_line(args, name, tmp_path):
     out = run(*args, cwd=tmp_path)
     assert out.returncode == 2, out.stderr
     lines = out.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("biped-pin") and name in lines[0], out.stderr
+    assert len(lines) == 1 and lines[0].startswith("biped-pin: error: ") and name in lines[0], out.stderr
     assert list(tmp_path.iterdir()) == []
 
 

@@ -27,8 +27,7 @@ class Parser(argparse.ArgumentParser):
     """argparse with one-line errors: ``biped-pin: error: ...`` and exit code 2."""
 
     def error(self, message: str) -> None:  # type: ignore[override]
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        raise SystemExit(2)
+        usage(message)  # the same prefix as every other refusal, whichever verb
 
 
 def usage(message: str) -> None:
