@@ -148,8 +148,15 @@ class WholeBodyQP:
         self.friction = float(friction)
         self.mass = float(pin.computeTotalMass(model))  # [kg]
         self.failures = 0  # ticks where the torque bounds could not be met
+        self._rows: dict[tuple[str, ...], tuple[Array, Array]] = {}  # the soles' constraint rows per stance
 
     def _sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
+        key = tuple(sides)
+        if key not in self._rows:
+            self._rows[key] = self._build_sole_rows(key)
+        return self._rows[key]
+
+    def _build_sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
         """(G, h) of the soles' cones and CoPs on x = (a, lambda).
 
         :func:`~biped_pin.sim.wrench_qp.sole_constraints` works on (tau, lambda); built

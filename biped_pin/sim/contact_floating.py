@@ -74,8 +74,9 @@ class StateMap:
         d/dt (R^T v_world) = R^T a_world - omega x v_local.
         """
         a = np.empty(self.nv)
-        w, v_local = qvel[3:6], R.T @ qvel[:3]
-        a[:3], a[3:6] = R.T @ qacc[:3] - np.cross(w, v_local), qacc[3:6]
+        w, v = qvel[3:6], R.T @ qvel[:3]
+        a[:3] = R.T @ qacc[:3] - (w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0])
+        a[3:6] = qacc[3:6]
         a[self.pin_v] = qacc[self.mj_v]
         return a
 

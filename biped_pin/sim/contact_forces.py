@@ -34,7 +34,8 @@ def sole_wrenches(model, data, feet: Sequence[set[int]]) -> tuple[Array, Array, 
         if con.geom1 in feet[foot]:
             f = -f
         F[foot] += f
-        M[foot] += np.cross(con.pos, f)
+        r = con.pos  # the moment about the origin, r x f (np.cross costs ten times more on 3-vectors)
+        M[foot] += (r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0])
     cop = np.full((2, 3), np.nan)
     for j in range(2):
         if F[j, 2] > 0:
