@@ -449,6 +449,32 @@ def test_a_signal_inside_the_commit_leaves_every_file_or_none(tmp_path, monkeypa
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [".biped-pin-walk-outputs", "a.npz", "b.csv", "c.png"]
 
 
+def test_a_signal_as_the_outputs_move_into_place_says_they_are_whole(tmp_path, monkeypatch, capsys):
+    """Found by a probe: a Ctrl-C that came while the walk's outputs were moved into place
+    was held until they were all there, and then the CLI said 'no partial output was left'.
+    It exits 130 and names the folder where they are, whole."""
+    from pathlib import Path
+
+    from biped_pin.cli import main
+
+    real = Path.replace
+    sent = []
+
+    def replace(self, target):
+        if not sent and ".staging-" in str(self):
+            sent.append(True)
+            os.kill(os.getpid(), signal.SIGINT)
+        return real(self, target)
+
+    monkeypatch.setattr(Path, "replace", replace)
+    out = tmp_path / "o"
+    assert main(["walk", "--steps", "1", "--judge", "sagittal", "--csv", "--out", str(out)]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [f"biped-pin: interrupted; the signal came as its outputs were moved into place: they are whole in "
+                   f"{out}"], err
+    assert sorted(p.name for p in out.iterdir()) == [".biped-pin-walk-outputs", "walk.csv", "walk.npz"]
+
+
 @pytest.mark.parametrize("where", ["after the staging is made", "inside its making"])
 def test_a_signal_before_the_staging_block_leaves_nothing(tmp_path, monkeypatch, capsys, where):
     """SIGTERM between a verb's Staging and its with block (or while the Staging is being
@@ -729,3 +755,16 @@ def test_a_negative_value_is_judged_by_its_option_not_read_as_an_option(tmp_path
     out = run(*args, cwd=tmp_path)
     assert out.returncode == 2 and words in out.stderr and "expected one argument" not in out.stderr, out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
+
+
+def test_a_run_removes_only_the_last_run_s_outputs_as_it_left_them(tmp_path):
+    """Found by a probe: a walk with fewer outputs removed the last run's walk.csv even
+    after the user had written their own notes into it. A stale output goes only if it is
+    still as the last run left it (its size and time in the manifest); a changed one stays."""
+    out = tmp_path / "o"
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--csv", "--replay", "--out", str(out)).returncode == 0
+    (out / "walk.csv").write_text("my notes\n")
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0
+    assert (out / "walk.csv").read_text() == "my notes\n"  # the user's now: kept
+    assert not (out / "replay.html").exists()  # the last run's, unchanged: removed with it
+    assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["walk.csv", "walk.npz"]

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from biped_pin import __version__
 from biped_pin.cli import info
 from biped_pin.cli.common import (
+    COMMITTED_UNDER_SIGNAL,
     Parser,
     Terminated,
     abort_open_stagings,
@@ -202,11 +203,21 @@ def negative_values(argv: list[str]) -> list[str]:
     return out
 
 
+def stopped_outputs() -> str:
+    """What a stopped run left: nothing partial, or, when the signal came as its outputs
+    were being moved into place (held until they were), those outputs, whole.
+    """
+    if COMMITTED_UNDER_SIGNAL:
+        return f"the signal came as its outputs were moved into place: they are whole in {COMMITTED_UNDER_SIGNAL[-1]}"
+    return "no partial output was left"
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code. The first SIGINT or SIGTERM
     interrupts the verb (any after it is ignored while it cleans up), and whatever
     it had staged is removed, wherever the signal came.
     """
+    COMMITTED_UNDER_SIGNAL.clear()  # this run's, not an earlier call's in the same process
     with first_signal_only():
         try:
             args = build_parser().parse_args(negative_values(sys.argv[1:] if argv is None else list(argv)))
@@ -223,11 +234,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return 1
         except Terminated as exc:
             abort_open_stagings()
-            print("biped-pin: terminated; no partial output was left", file=sys.stderr)
+            print(f"biped-pin: terminated; {stopped_outputs()}", file=sys.stderr)
             return 128 + exc.signum
         except KeyboardInterrupt:
             abort_open_stagings()
-            print("biped-pin: interrupted; no partial output was left", file=sys.stderr)
+            print(f"biped-pin: interrupted; {stopped_outputs()}", file=sys.stderr)
             return 130
         finally:
             abort_open_stagings()  # idempotent: nothing is open after a verb that ended normally

@@ -119,17 +119,18 @@ def signals_held():
     """Hold :data:`STOPPING` for the block (a commit or an abort is all or nothing): one
     that comes meanwhile is recorded and delivered, to the handler it would have met,
     when the block ends. Python runs signal handlers in the main thread whatever thread
-    the signal reaches, so the handlers are swapped (a no-op off the main thread).
+    the signal reaches, so the handlers are swapped (a no-op off the main thread). The
+    block gets the list of the signals held so far.
     """
     import threading
 
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
     pending: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield pending
+        return
     previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in STOPPING}
     try:
-        yield
+        yield pending
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
@@ -184,7 +185,7 @@ def refuse_overwriting_inputs(out: Path, verb: str, names: set[str], inputs: lis
     or remove its own input.
     """
     listed = out / MANIFEST.format(verb=verb)
-    owned = names | (set(listed.read_text(encoding="utf-8").split()) if listed.is_file() else set())
+    owned = names | set(read_manifest(listed))
     for path in inputs:
         p = Path(path).resolve()  # through a symbolic link too: the file it names is the input
         if p.name in owned and p.parent == out.resolve():
@@ -224,6 +225,24 @@ def release_lock(lock: Path) -> None:
             lock.unlink()
 
 
+def stamp(path: Path) -> str:
+    """A file's size and modification time [ns], as a manifest records them."""
+    st = path.stat()
+    return f"{st.st_size}\t{st.st_mtime_ns}"
+
+
+def read_manifest(path: Path) -> dict[str, str | None]:
+    """A manifest's names and each one's stamp (None in a manifest of names alone)."""
+    if not path.is_file():
+        return {}
+    out: dict[str, str | None] = {}
+    for line in path.read_text(encoding="utf-8").splitlines():
+        name, _, rest = line.partition("\t")
+        if name.strip():
+            out[name.strip()] = rest or None
+    return out
+
+
 class Staging:
     """Write a run's outputs into a hidden folder, then move them into place.
 
@@ -231,7 +250,8 @@ class Staging:
     the run made it and it is empty): the output folder gets all of a run's files
     or none, signals being held while the files move (or are removed). A run's
     files replace the previous run's of the same ``verb``; files that run wrote (its
-    manifest, :data:`MANIFEST`) that this one does not are removed. Another verb's
+    manifest, :data:`MANIFEST`, with each file's size and time) that this one does not
+    are removed, unless changed since (then the file is the user's). Another verb's
     files, and files no verb wrote, are never touched. A run holds :data:`LOCK` in
     the folder while it writes: a second run into the same folder at once is refused
     (one line, before any work); staging folders left by a run that was killed
@@ -264,11 +284,12 @@ class Staging:
         release_lock(self.lock)
 
     def commit(self) -> list[Path]:
-        with signals_held():
+        with signals_held() as pending:
             manifest = self.out / self.manifest
-            before = set(manifest.read_text(encoding="utf-8").split()) if manifest.is_file() else set()
+            before = read_manifest(manifest)
             names = sorted(p.name for p in self.dir.iterdir())
-            (self.dir / self.manifest).write_text("\n".join(names) + "\n", encoding="utf-8")
+            stamps = [f"{n}\t{stamp(self.dir / n)}" for n in names]
+            (self.dir / self.manifest).write_text("\n".join(stamps) + "\n", encoding="utf-8")
             moved = []
             for name in names + [self.manifest]:
                 target = self.out / name
@@ -276,11 +297,15 @@ class Staging:
                 if name != self.manifest:
                     moved.append(target)
             self.dir.rmdir()
-            for stale in sorted(before - set(names) - {self.manifest}):
-                if "/" not in stale:
-                    (self.out / stale).unlink(missing_ok=True)
+            for stale in sorted(set(before) - set(names) - {self.manifest}):
+                path = self.out / stale
+                # only as the last run left it: a file changed since (the user's now) stays
+                if "/" not in stale and path.is_file() and before[stale] in (None, stamp(path)):
+                    path.unlink(missing_ok=True)
             self._release()
             OPEN_STAGINGS.discard(self)
+            if pending:  # the signal is delivered as the block ends: the outputs are whole, and say so
+                COMMITTED_UNDER_SIGNAL.append(self.out)
         return moved
 
     def abort(self) -> None:
@@ -307,6 +332,10 @@ class Staging:
                 elif staged.startswith(str(self.dir)):
                     exc.filename = str(self.out / Path(staged).relative_to(self.dir))
 
+
+COMMITTED_UNDER_SIGNAL: list[Path] = []
+"""The output folders whose outputs were moved into place whole while a stopping signal
+was held (it is delivered right after): the run was stopped, but not before them."""
 
 OPEN_STAGINGS: set[Staging] = set()
 """The stagings of this process not yet committed or aborted (see :func:`abort_open_stagings`)."""
@@ -342,7 +371,8 @@ def report(written: list[Path], replay: Path | None = None) -> None:
         print(f"open the replay in a browser: file://{replay.resolve()}")
 
 
-__all__ = ["LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "STOPPING", "Parser", "Staging", "Terminated",
+__all__ = ["COMMITTED_UNDER_SIGNAL", "LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "STOPPING", "Parser", "Staging",
+           "Terminated",
            "abort_open_stagings", "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder",
            "positive_float", "positive_int", "progress_bar", "refuse_overwriting_inputs", "release_lock", "report",
            "signals_handled", "signals_held", "take_lock", "usage"]
