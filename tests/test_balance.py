@@ -354,3 +354,35 @@ def test_wbc_refuses_the_stop_and_go_planner_and_double_supports_of_zero_where_t
 
     zero = walk(load_robot(), 1, WalkGait(ds_duration=0.0), criteria=Criteria(plane="sagittal"))
     assert zero.walks and zero.time[-1] == pytest.approx(4.0) and "ds" not in set(zero.phase)
+
+
+def test_each_footstep_can_set_its_own_single_and_double_support():
+    """Per-step timing: the second footstep swings in 0.8 s and its double support lasts
+    0.3 s, the others keep G1's wbc gait (0.5 s, 0.1 s); the plan's phases have those
+    durations and the walk on MuJoCo's floor goes on; a timing that is not a whole number
+    of 0.01 s plan steps, or not > 0, is refused before any work."""
+    import pinocchio as pin
+
+    from biped_pin import plan
+    from biped_pin.planners.footsteps import Footstep, straight
+
+    b = load_robot("g1")
+    m, d = b.model, b.model.createData()
+    pin.framesForwardKinematics(m, d, b.q0)
+    feet = {s: Footstep(s, *d.oMf[m.getFrameId(b.sole_frame(s))].translation[:2]) for s in ("right", "left")}
+    steps = straight(feet["right"], feet["left"], 3, 0.2)
+    steps[1] = Footstep(steps[1].side, steps[1].x, steps[1].y, steps[1].yaw, duration=0.8, ds_duration=0.3)
+    g = default_gait(b, "wbc")
+    phases, _ = plan(b, 3, g, planner="mpc", footsteps=steps)
+    spans = [round(float(p.reference.time[-1] - p.reference.time[0]) + 0.01, 6) for p in phases]
+    assert [p.phase[:2] for p in phases] == ["ds", "ss", "ds", "ss", "ds", "ss", "ds", "ss", "ds"]
+    assert spans == pytest.approx([0.5, 0.5, 0.1, 0.8, 0.3, 0.5, 0.1, 0.5, 0.5])
+    log = walk(b, 3, g, controller="wbc", footsteps=steps)
+    assert log.verdict == "walks", log.verdict_line()
+    assert log.time[-1] == pytest.approx(sum(spans), abs=0.02)
+    with pytest.raises(InvalidParameter, match="footstep 1 duration = 0.805 s"):
+        bad = list(steps)
+        bad[1] = Footstep(steps[1].side, steps[1].x, steps[1].y, duration=0.805)
+        walk(b, 3, g, controller="wbc", footsteps=bad)
+    with pytest.raises(InvalidParameter, match="ds_duration"):
+        Footstep("left", 0.0, 0.0, ds_duration=0.0)

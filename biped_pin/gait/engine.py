@@ -59,25 +59,32 @@ def check_double_supports(gait: WalkGait, step: float = FLOATING_PLAN_DT) -> Non
             raise InvalidParameter(f"gait {name} = {T} s is not a whole number of the plan's {step} s steps")
 
 
-def check_push_time(push, n_steps: int, gait: WalkGait, dt: float, ends: bool = True):
+def check_push_time(push, n_steps: int, gait: WalkGait, dt: float, ends: bool = True,
+                    footsteps: Sequence | None = None):
     """The push checked (:func:`biped_pin.sim.push.check_push`) and starting within the walk.
 
     Raises:
         InvalidParameter: A bad push, or one that starts at or after the walk's end (it would never act).
     """
     pushed = check_push(push)
-    end = walk_samples(n_steps, gait, dt, ends) * dt
+    end = walk_samples(n_steps, gait, dt, ends, footsteps) * dt
     if pushed is not None and pushed[0] >= end:
         raise InvalidParameter(f"push from {pushed[0]:g} s: the walk ends at {end:.3g} s, so it would never act; "
                                "expected a start within the walk")
     return pushed
 
 
-def walk_samples(n_steps: int, gait: WalkGait, dt: float, ends: bool = True) -> float:
+def walk_samples(n_steps: int, gait: WalkGait, dt: float, ends: bool = True,
+                 footsteps: Sequence | None = None) -> float:
     """How many samples a walk of ``n_steps`` logs at control period ``dt`` [s]: with
     ``ends``, a floating robot's first and last double supports; without, the thesis
-    robot's (a double support at each change of base only).
+    robot's (a double support at each change of base only). ``footsteps`` with their own
+    timing (:class:`~biped_pin.planners.footsteps.Footstep`) set their supports'.
     """
+    if footsteps is not None:
+        ss = sum(gait.duration if f.duration is None else f.duration for f in footsteps)
+        mid = sum(gait.ds_duration if f.ds_duration is None else f.ds_duration for f in footsteps[:-1])
+        return (ss + mid + gait.double_support("first") + gait.double_support("last")) / dt
     ds = 0.0 if gait.ds_duration == 0 else n_steps * gait.ds_duration
     if ends and gait.ds_duration > 0:
         ds += gait.double_support("first") + gait.double_support("last")
@@ -224,16 +231,24 @@ def walk(
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
     ends = robot.base == "floating"
-    if walk_samples(n_steps, g, dt, ends) > MAX_WALK_SAMPLES:
-        raise InvalidParameter(f"{n_steps} steps, {walk_samples(n_steps, g, dt, ends) * dt:.3g} s of walk at dt = {dt} s,"
-                               f" make {walk_samples(n_steps, g, dt, ends):.3g} samples, more than "
-                               f"{MAX_WALK_SAMPLES:.0e}")
+    timed = footsteps if robot.base == "floating" and footsteps is not None and len(footsteps) == n_steps + 1 \
+        else None
+    count = walk_samples(n_steps, g, dt, ends, timed)
+    if count > MAX_WALK_SAMPLES:
+        raise InvalidParameter(f"{n_steps} steps, {count * dt:.3g} s of walk at dt = {dt} s, make {count:.3g} samples, "
+                               f"more than {MAX_WALK_SAMPLES:.0e}")
     if robot.base == "floating":
-        check_double_supports(g, FLOATING_PLAN_DT if plan_dt is None else plan_dt)
+        step = FLOATING_PLAN_DT if plan_dt is None else plan_dt
+        check_double_supports(g, step)
+        for i, f in enumerate(footsteps or ()):
+            for name, T in (("duration", getattr(f, "duration", None)), ("ds_duration", getattr(f, "ds_duration", None))):
+                if T is not None and (abs(round(T / step) * step - T) > 1e-9 * T or step > T):
+                    raise InvalidParameter(f"footstep {i} {name} = {T} s is not a whole number of the plan's {step} s "
+                                           "steps")
     if k_dcm is not None and (controller != "wbc" or not isinstance(plant, str)):
         raise InvalidParameter(f"k_dcm = {k_dcm!r}: the gain of controller 'wbc' in a plant named here, expected "
                                "controller='wbc' (a plant object takes its own k_dcm)")
-    pushed = check_push_time(push, n_steps, g, dt, ends)
+    pushed = check_push_time(push, n_steps, g, dt, ends, timed)
     crit = Criteria() if criteria is None else criteria
     p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, pushed, k_dcm)
     law: Controller | str = controller

@@ -97,9 +97,9 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
     com = pin.centerOfMass(m, d, b.q0).copy()
     com[2] = h
 
-    def ds(to_com: Array, state: int, which: str) -> None:
+    def ds(to_com: Array, state: int, which: str, duration: float | None = None) -> None:
         nonlocal t0, com
-        T = gait.double_support(which)
+        T = gait.double_support(which) if duration is None else duration
         starts.append((state, "ds", "ds", t0))
         for tk in np.arange(0, T, dt):
             w = line(np.array([tk]), T, 0.0, 1.0)[0][0]
@@ -124,12 +124,15 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
         elif state in SWAP_STATES:
             stance = "left" if stance == "right" else "right"
             nxt = sole[stance].translation
-            ds(np.array([nxt[0] - a, nxt[1], h]), state, "middle")
+            landed = footsteps[i_ss - 1].ds_duration if footsteps is not None else None
+            ds(np.array([nxt[0] - a, nxt[1], h]), state, "middle", landed)
         else:
             kind, leg = STEP_STATES[state]
             swing = "left" if stance == "right" else "right"
             st = sole[stance].translation
-            plan = plan_cog_x(pendulum, k, ell, x0=pendulum.equilibrium(-a), xf=[a, 0, 0, 0], duration=gait.duration,
+            T_ss = gait.duration if footsteps is None or footsteps[i_ss].duration is None \
+                else float(footsteps[i_ss].duration)  # type: ignore[arg-type]
+            plan = plan_cog_x(pendulum, k, ell, x0=pendulum.equilibrium(-a), xf=[a, 0, 0, 0], duration=T_ss,
                               dt=dt, u_max=gait.cog_bound)
             start = sole[swing].copy()
             if footsteps is None:
@@ -142,17 +145,17 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
                               np.array([fs.x, fs.y, start.translation[2]]))
             i_ss += 1
             tt = plan.time[:-1]
-            fx = line(tt, gait.duration, start.translation[0], end.translation[0])[0]
-            fy = line(tt, gait.duration, start.translation[1], end.translation[1])[0]
-            fyaw = line(tt, gait.duration, 0.0, _yaw(end.rotation) - _yaw(start.rotation))[0]
-            fz = swing_height(tt, gait.duration, start.translation[2], end.translation[2], gait.apex_height)[0]
+            fx = line(tt, T_ss, start.translation[0], end.translation[0])[0]
+            fy = line(tt, T_ss, start.translation[1], end.translation[1])[0]
+            fyaw = line(tt, T_ss, 0.0, _yaw(end.rotation) - _yaw(start.rotation))[0]
+            fz = swing_height(tt, T_ss, start.translation[2], end.translation[2], gait.apex_height)[0]
             starts.append((state, f"ss-{stance}", kind, t0))
             for j, tk in enumerate(tt):
                 target = pin.SE3(start.rotation, np.array([fx[j], start.translation[1], fz[j]])) if footsteps is None \
                     else pin.SE3(_rz(fyaw[j]) @ start.rotation, np.array([fx[j], fy[j], fz[j]]))
                 samples.append((t0 + tk, f"ss-{stance}", np.array([st[0] + plan.x_cg[j], st[1], h]),
                                 {stance: sole[stance].copy(), swing: target}, state, len(starts) - 1))
-            t0 += gait.duration
+            t0 += T_ss
             sole[swing] = end
             com = np.array([st[0] + plan.x_cg[-1], st[1], h])  # where the plan really ended
 

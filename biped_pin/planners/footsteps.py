@@ -23,12 +23,26 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Footstep:
-    """A sole on the floor: ``side`` ("right"/"left"), position x, y [m], heading yaw [rad]."""
+    """A sole on the floor: ``side`` ("right"/"left"), position x, y [m], heading yaw [rad].
+
+    A walk's per-step timing, where given: ``duration`` [s], the single support in which
+    this sole swings to its footstep, and ``ds_duration`` [s], the double support after it
+    lands (the gait's when None; the last footstep's is the gait's last double support).
+    """
 
     side: str
     x: float
     y: float
     yaw: float = 0.0
+    duration: float | None = None
+    ds_duration: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("duration", "ds_duration"):
+            v = getattr(self, name)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                                  or v <= 0):
+                raise InvalidParameter(f"footstep {name} = {v!r} s, expected a finite number > 0 or None")
 
     def polygon(self, local: Array) -> Array:
         """The sole's polygon (K, 2) from its own frame to the floor [m]."""
