@@ -768,3 +768,17 @@ def test_a_run_removes_only_the_last_run_s_outputs_as_it_left_them(tmp_path):
     assert (out / "walk.csv").read_text() == "my notes\n"  # the user's now: kept
     assert not (out / "replay.html").exists()  # the last run's, unchanged: removed with it
     assert sorted(p.name for p in out.iterdir() if not p.name.startswith(".")) == ["walk.csv", "walk.npz"]
+
+
+def test_a_file_the_walk_did_not_write_is_not_replaced(tmp_path):
+    """Found by a probe: --replay replaced a user's own replay.html without a word. A file
+    the walk is about to write that is not as its last run left it is refused, in one line,
+    before any work; the walk's own last outputs are replaced as before."""
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "replay.html").write_text("mine")
+    r = run("walk", "--steps", "1", "--judge", "sagittal", "--replay", "--out", str(out))
+    assert r.returncode == 2 and "replay.html" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert (out / "replay.html").read_text() == "mine" and not (out / "walk.npz").exists()
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0  # not a name it writes
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0  # its own: replaced

@@ -193,6 +193,19 @@ def refuse_overwriting_inputs(out: Path, verb: str, names: set[str], inputs: lis
                   f"(its outputs: {sorted(names)}); choose another --out")
 
 
+def refuse_foreign_files(out: Path, verb: str, names: set[str], flag: str) -> None:
+    """Exit 2 (before any work) if a file the verb is about to write into ``out`` is there
+    and is not as the verb's last run left it (not in its manifest, or changed since):
+    writing would replace a file the verb did not write.
+    """
+    listed = read_manifest(out / MANIFEST.format(verb=verb))
+    for name in sorted(names):
+        p = out / name
+        if p.exists() and (name not in listed or (listed[name] is not None and listed[name] != stamp(p))):
+            usage(f"argument {flag}: {str(p)!r} is there and not as {verb}'s last run left it (another's file, or "
+                  "changed since); this run would replace it: move it, or choose another --out")
+
+
 def take_lock(lock: Path, where: Path) -> None:
     """Create ``lock`` holding this process's pid, or refuse (one line) while a live
     process holds it; a lock left by a process that no longer exists is taken over.
@@ -372,7 +385,7 @@ def report(written: list[Path], replay: Path | None = None) -> None:
 
 
 __all__ = ["COMMITTED_UNDER_SIGNAL", "LOCK", "MANIFEST", "MAX_COUNT", "OPEN_STAGINGS", "STOPPING", "Parser", "Staging",
-           "Terminated",
-           "abort_open_stagings", "first_signal_only", "nonnegative_float", "number", "output_file", "output_folder",
-           "positive_float", "positive_int", "progress_bar", "refuse_overwriting_inputs", "release_lock", "report",
-           "signals_handled", "signals_held", "take_lock", "usage"]
+           "Terminated", "abort_open_stagings", "first_signal_only", "nonnegative_float", "number", "output_file",
+           "output_folder", "positive_float", "positive_int", "progress_bar", "read_manifest", "refuse_foreign_files",
+           "refuse_overwriting_inputs", "release_lock", "report", "signals_handled", "signals_held", "stamp",
+           "take_lock", "usage"]

@@ -7,7 +7,15 @@ import math
 import sys
 import time
 
-from biped_pin.cli.common import Staging, Terminated, output_folder, progress_bar, report, usage
+from biped_pin.cli.common import (
+    Staging,
+    Terminated,
+    output_folder,
+    progress_bar,
+    refuse_foreign_files,
+    report,
+    usage,
+)
 
 
 def walk_verb(args: argparse.Namespace) -> int:
@@ -114,6 +122,11 @@ def walk_verb(args: argparse.Namespace) -> int:
         check_push_time(args.push, n, gait, args.dt, ends)
     except InvalidParameter as exc:
         usage(f"argument --push: {exc}")
+    outputs = {"walk.npz"} | ({"walk.csv"} if args.csv or args.all else set()) \
+        | ({"replay.html"} if args.replay or args.all else set()) \
+        | ({"walk_joints.png", "walk_cog_zmp.png", "walk_margins.png"} | ({"walk_reaction_torque.png"}
+           if robot.base == "welded" else set()) if args.figures or args.all else set())
+    refuse_foreign_files(out, "walk", outputs, "--out")
     machine = StepStateMachine(n)
     phases = len([s for s in machine.sequence() if s in STEP_STATES or robot.base == "floating"])
     stage = Staging(out, "walk")
