@@ -78,10 +78,11 @@ def at_limits(model: pin.Model, q: Array) -> list[str]:
 
 
 def _unreachable(max_iter: int, task: str, error: float, tol: float, limits: Sequence[str] = ()) -> UnreachableTarget:
-    why = f"against a joint limit ({', '.join(limits)})" if limits else "out of reach or against a joint limit"
+    shown = ", ".join(limits[:4]) + (f" and {len(limits) - 4} more" if len(limits) > 4 else "")
+    at = f" ({shown})" if limits else ""
     return UnreachableTarget(
         f"numerical IK did not reach its targets in {max_iter} iterations: task {task!r} still misses by "
-        f"{error:.3g} (m or rad), expected < {tol:g}; the target is {why}")
+        f"{error:.3g} (m or rad), expected < {tol:g}; the target is out of reach or against a joint limit{at}")
 
 
 def compiled_ik():
