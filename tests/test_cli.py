@@ -782,3 +782,24 @@ def test_a_file_the_walk_did_not_write_is_not_replaced(tmp_path):
     assert (out / "replay.html").read_text() == "mine" and not (out / "walk.npz").exists()
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0  # not a name it writes
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(out)).returncode == 0  # its own: replaced
+
+
+def test_figures_and_identify_do_not_replace_a_file_they_did_not_write(tmp_path):
+    """As walk: a file of a name the verb writes, not as its last run left it, is refused in
+    one line before any work, and stays."""
+    from biped_pin.cli.info import FIGURE_OUTPUTS
+
+    assert {"fig_4_5.png", "tracking.md"} <= FIGURE_OUTPUTS
+    figs = tmp_path / "figs"
+    figs.mkdir()
+    (figs / "tracking.md").write_text("my table")
+    r = run("figures", "--out", str(figs))
+    assert r.returncode == 2 and "tracking.md" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert sorted(p.name for p in figs.iterdir()) == ["tracking.md"] and (figs / "tracking.md").read_text() == "my table"
+    assert run("walk", "--steps", "1", "--judge", "sagittal", "--out", str(tmp_path / "w")).returncode == 0
+    ident = tmp_path / "ident"
+    ident.mkdir()
+    (ident / "identification.csv").write_text("mine")
+    r = run("identify", str(tmp_path / "w" / "walk.npz"), "--out", str(ident))
+    assert r.returncode == 2 and "identification.csv" in r.stderr, r.stderr
+    assert (ident / "identification.csv").read_text() == "mine"

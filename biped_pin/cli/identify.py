@@ -8,7 +8,14 @@ from pathlib import Path
 
 import numpy as np
 
-from biped_pin.cli.common import Staging, output_folder, refuse_overwriting_inputs, report, usage
+from biped_pin.cli.common import (
+    Staging,
+    output_folder,
+    refuse_foreign_files,
+    refuse_overwriting_inputs,
+    report,
+    usage,
+)
 
 NAME_WIDTH = 48  # characters of a parameter's name on the console
 OUTPUTS = ("identification.csv", "identification_torques.png")
@@ -43,6 +50,7 @@ def identify_verb(args: argparse.Namespace) -> int:
         usage(f"argument --segments: {args.segments}, expected a whole number from 1 to 1000")
     out = output_folder(args.out, "--out")
     refuse_overwriting_inputs(out, "identify", set(OUTPUTS), args.logs, "--out")
+    refuse_foreign_files(out, "identify", set(OUTPUTS), "--out")
     for path in args.logs:
         if not Path(path).is_file():
             usage(f"argument LOG: {path!r} is not a file, expected a walk log (.npz) written by 'biped-pin walk'")

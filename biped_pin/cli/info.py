@@ -7,7 +7,7 @@ import argparse
 import numpy as np
 
 from biped_pin import __version__
-from biped_pin.cli.common import Staging, output_file, output_folder, progress_bar, report
+from biped_pin.cli.common import Staging, output_file, output_folder, progress_bar, refuse_foreign_files, report
 from biped_pin.errors import BipedError
 
 
@@ -61,7 +61,14 @@ def errata(args: argparse.Namespace) -> int:
     return 0
 
 
+FIGURE_OUTPUTS = frozenset({f"fig_3_{i}.png" for i in (5, 6, 7, 9)} | {f"fig_4_{i}.png" for i in range(4, 12)}
+                           | {"tracking.md"})
+"""What the figures verb writes."""
+
+
 def figures(args: argparse.Namespace) -> int:
+    out = output_folder(args.out, "--out")
+    refuse_foreign_files(out, "figures", set(FIGURE_OUTPUTS), "--out")  # before any work
     from biped_pin.control import thesis_controllers
     from biped_pin.planners import SpringFootPendulum, observer_gains, plan_cog_x, state_feedback_gains
     from biped_pin.plots.chapter3 import chapter_3_figures
@@ -73,7 +80,7 @@ def figures(args: argparse.Namespace) -> int:
     refs, jt = thesis_step(robot)
     pend = SpringFootPendulum()
     plan = plan_cog_x(pend, state_feedback_gains(pend), observer_gains(pend))
-    stage = Staging(output_folder(args.out, "--out"), "figures")
+    stage = Staging(out, "figures")
     with stage as folder:
         chapter_3_figures(plan, refs, folder)
         laws = thesis_controllers(robot)
