@@ -6,7 +6,7 @@ xi = c + c' / omega moves as xi' = omega (xi - p): the ZMP pushes it, the
 convergent part follows it. The plan gives c_ref(t) and its ZMP
 p_ref = c_ref - c_ref'' / omega^2. The stabiliser commands the ZMP
 
-    p* = p_ref + (1 + k_xi / omega) (xi - xi_ref)            (Englsberger et al. 2015, eq. (16))
+    p* = p_ref + (1 + k_xi / omega) (xi - xi_ref)            (Englsberger et al. 2015)
 
 so that the DCM's error obeys e' = -k_xi e, and asks the whole-body QP for the CoM
 acceleration c''* = omega^2 (c - p*) that realises p* (horizontal). The QP keeps the

@@ -220,8 +220,8 @@ class WholeBodyQP:
             Ag = pin.computeCentroidalMapTimeVariation(m, d, q, v)[3:] / self.mass
             L = Ag @ v
             task(Ag, -w.kv_momentum * L - d.dAg[3:] @ v / self.mass, w.momentum)
-        Jp = np.hstack([np.zeros((self.n_act, 6)), np.eye(self.n_act)])
-        task(Jp, posture_acc, w.posture)
+        P[6:nv, 6:nv] += w.posture * np.eye(self.n_act)  # the posture task: its Jacobian selects the joints
+        r[6:nv] -= w.posture * posture_acc
         P[:nv, :nv] += w.acceleration * np.eye(nv)
         if k:
             P[nv:, nv:] += w.force * np.diag(regularisation_weights(0, k))
