@@ -209,16 +209,16 @@ def _lipm_com(b, samples, starts, planner: str, h: float, dt: float):
     for x in samples:
         first.setdefault(x[5], x)
     end_time = samples[-1][0] + dt
-    supports = []
+    supports: list[tuple[str, float, float, Array]] = []  # (phase, start [s], stop [s], polygon [m])
     for i, (_state, phase, _kind, start) in enumerate(starts):
         stop = starts[i + 1][3] if i + 1 < len(starts) else end_time
         feet = first[i][3]
         if phase == "ds":
-            supports.append(["ds", start, stop, convex_hull([*placed("right", feet["right"]),
-                                                             *placed("left", feet["left"])])])
+            supports.append(("ds", start, stop, convex_hull([*placed("right", feet["right"]),
+                                                             *placed("left", feet["left"])])))
         else:
             stance = phase[3:]
-            supports.append([phase, start, stop, placed(stance, feet[stance])])
+            supports.append((phase, start, stop, placed(stance, feet[stance])))
     centres = [s[3].mean(axis=0) for s in supports]
     start_xy = np.array(samples[0][2][:2])
     centres[0] = start_xy  # the ZMP starts below the standing CoM

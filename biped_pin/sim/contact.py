@@ -109,8 +109,10 @@ class ContactPlant:
             raise ModelLoadError("MuJoCo is not installed (pip install 'biped-pin[contact]')") from exc
         gV, gE = motors.linear_coefficients()
         drag = gE + motors.r**2 * motors.fm  # back-EMF and motor friction [N m s/rad]
-        soles = [(f"{leg}_sole", biped.sole_frame(leg), *np.ptp(biped.support_polygon(leg), axis=0))
-                 for leg in ("right", "left")]
+        soles: list[tuple[str, str, float, float]] = []  # (geom, frame, length [m], width [m])
+        for leg in ("right", "left"):
+            length, width = (float(v) for v in np.ptp(biped.support_polygon(leg), axis=0))
+            soles.append((f"{leg}_sole", biped.sole_frame(leg), length, width))
         xml = mjcf(self.body_model(biped), soles, self.mode, self.friction, dt / self.substeps, motors.armature, drag,
                    solref=self.solref, solimp=self.solimp)
         model = mujoco.MjModel.from_xml_string(xml)

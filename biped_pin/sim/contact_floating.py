@@ -131,7 +131,8 @@ class FloatingContactPlant:
         from biped_pin.robot.erd import foot_spheres
 
         m = biped.model
-        boxes, spheres = [], []
+        boxes: list[tuple[str, str, float, float]] = []  # (geom, frame, length [m], width [m])
+        spheres = []
         for leg in ("right", "left"):
             frame = biped.sole_frame(leg)
             if biped.spec.contact == "spheres":
@@ -141,7 +142,8 @@ class FloatingContactPlant:
                 to_sole = m.frames[fid].placement.inverse() * m.frames[foot].placement
                 spheres.append((f"{leg}_sole", frame, [to_sole.act(c) for c in centres], radius))
             else:
-                boxes.append((f"{leg}_sole", frame, *np.ptp(biped.support_polygon(leg), axis=0)))
+                length, width = (float(v) for v in np.ptp(biped.support_polygon(leg), axis=0))
+                boxes.append((f"{leg}_sole", frame, length, width))
         xml = mjcf(m, boxes, "3d", self.friction, dt / self.substeps, m.armature, np.zeros(m.nv), spheres,
                    solref=self.solref, solimp=self.solimp)
         model = mujoco.MjModel.from_xml_string(xml)
