@@ -69,7 +69,7 @@ def main() -> None:
     try:
         import mujoco  # noqa: F401
 
-        tm = median_time(lambda: walk(talos, N_STEPS, plant="contact-3d"), 1)
+        tm = median_time(lambda: walk(talos, N_STEPS, controller="ct", plant="contact-3d"), 1)
         rows.append(("the same walk in the MuJoCo contact plant (contact-3d), end to end", tm))
     except ImportError:
         print("mujoco is not installed: no contact-plant row")

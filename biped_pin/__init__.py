@@ -76,6 +76,7 @@ _EXPORTS: dict[str, str] = {
     "WalkLog": "biped_pin.gait.log",
     "walk": "biped_pin.gait.engine",
     "default_gait": "biped_pin.gait.engine",
+    "default_controller": "biped_pin.gait.engine",
     "walk_to": "biped_pin.gait.engine",
 }
 

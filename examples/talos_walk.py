@@ -1,5 +1,6 @@
-"""Talos's legs walk two steps through the same engine: plan, numerical IK,
-constrained floating-base dynamics with contact-consistent computed torque.
+"""Talos's legs walk four steps through the same engine, at their own pace on MuJoCo's
+floor: the ZMP-constrained LIPM plan, numerical IK, and the torque-limited whole-body QP
+with DCM balance feedback (a floating robot's default law; docs/control.md).
 
 Run: python examples/talos_walk.py  (needs the robots extra: example-robot-data)
 """
@@ -7,8 +8,9 @@ Run: python examples/talos_walk.py  (needs the robots extra: example-robot-data)
 from biped_pin import load_robot, walk
 
 talos = load_robot("talos_legs")
-log = walk(talos, 2)
+log = walk(talos, 4)
+steps, distance, duration = log.covered()
 margin, t, phase = log.min_margin()
-print(f"{log.robot}: {log.time[-1]:.1f} s in the {log.plant} plant; worst tracking error "
-      f"{abs(log.tracking_error()).max():.1e} rad")
+print(f"{log.robot}: {log.controller}, {log.plant} plant; {steps} steps, {distance:.2f} m in {duration:.1f} s")
 print(f"minimum ZMP margin in the support polygon {margin * 1e3:.1f} mm at t = {t:.2f} s ({phase})")
+print(f"verdict: {log.verdict_line()}")

@@ -191,7 +191,8 @@ def test_the_default_gaits_under_wbc_are_the_robots_pace(talos):
     g = default_gait(talos, "wbc")
     assert (g.duration, g.ds_duration, g.advance) == (0.6, 0.2, 0.25)
     assert g.advance / (g.duration + g.ds_duration) == pytest.approx(0.3125)
-    assert default_gait(talos) != g  # computed torque keeps its slow walk
+    assert default_gait(talos) == g  # the default law of a floating robot on the default floor
+    assert default_gait(talos, "ct") != g  # computed torque keeps its slow walk
 
 
 # A push of 0.1 s that changes the CoM's velocity by 0.2 m/s (Talos's legs 48.7 kg: 97.4 N; G1 33.3 kg:
@@ -262,7 +263,7 @@ def test_the_swing_target_moves_smoothly_from_liftoff_to_the_new_landing():
 
 
 @pytest.mark.parametrize("args, flag", [
-    (["--robot", "talos_legs", "--k-dcm", "1"], "--k-dcm"),  # without wbc
+    (["--robot", "talos_legs", "--controller", "ct", "--k-dcm", "1"], "--k-dcm"),  # without wbc
     (["--robot", "talos_legs", "--controller", "wbc", "--k-dcm", "-1"], "--k-dcm"),
     (["--robot", "talos_legs", "--controller", "wbc", "--plant", "constrained"], "--plant"),
     (["--controller", "wbc"], "--controller"),  # the thesis robot
@@ -296,14 +297,16 @@ def test_the_sweep_and_the_api_take_wbc_and_refuse_it_where_it_cannot_run(talos)
 
     row = run_sample(samples[1])  # 2 steps at the wbc gait (0.25 m steps), not computed torque's 0.1 m
     assert row["verdict"] == "walks" and row["distance_m"] > 0.4
+    assert expand({"k_dcm": [1.0]}, fixed={"robot": "talos_legs"})[0]["controller"] == "wbc"  # the default law
+    assert expand({}, fixed={"robot": "talos_legs", "plant": "constrained"})[0]["controller"] == "ct"
     with pytest.raises(InvalidParameter, match="wbc"):
-        expand({"k_dcm": [1.0]}, fixed={"robot": "talos_legs"})
+        expand({"k_dcm": [1.0]}, fixed={"robot": "talos_legs", "controller": "ct"})
     with pytest.raises(InvalidParameter, match="thesis"):
         expand({"controller": ["wbc"]})
     with pytest.raises(InvalidParameter, match="contact-3d"):
         expand({"controller": ["wbc"]}, fixed={"robot": "g1", "plant": "constrained"})
     with pytest.raises(InvalidParameter, match="k_dcm"):
-        walk(talos, 1, k_dcm=1.0)
+        walk(talos, 1, k_dcm=1.0, controller="ct")
 
 
 @pytest.mark.parametrize("width", [0.08, -0.08])
@@ -326,7 +329,7 @@ def test_g1_side_steps_walk_under_wbc_and_ct_s_slow_plan_names_the_joint_it_need
     moved = log.com[-1, 1] - log.com[0, 1]
     assert moved == pytest.approx(4 * width, abs=0.02)  # the CoM ends between the feet, 4 widths across [m]
     with pytest.raises(UnreachableTarget, match="ankle_roll_joint at its limit"):
-        walk(b, len(steps) - 1, footsteps=steps, planner="mpc")
+        walk(b, len(steps) - 1, footsteps=steps, planner="mpc", controller="ct")
 
 
 def test_wbc_refuses_the_stop_and_go_planner_and_double_supports_of_zero_where_they_cannot_be(tmp_path):
@@ -386,3 +389,19 @@ def test_each_footstep_can_set_its_own_single_and_double_support():
         walk(b, 3, g, controller="wbc", footsteps=bad)
     with pytest.raises(InvalidParameter, match="ds_duration"):
         Footstep("left", 0.0, 0.0, ds_duration=0.0)
+
+
+def test_a_floating_robot_s_default_law_is_the_balanced_one_on_the_floor_and_ct_where_the_soles_are_held(talos):
+    """Nothing said, a floating robot walks under the whole-body QP on MuJoCo's floor at its
+    pace; in the plants that hold the soles its law is computed torque, as before."""
+    from biped_pin import default_controller
+    from biped_pin.sim.held import ConstrainedPlant
+
+    assert default_controller("welded") == default_controller("welded", "contact-planar") == "ct"
+    assert default_controller("floating") == default_controller("floating", "contact-3d") == "wbc"
+    for plant in ("constrained", "ideal", ConstrainedPlant()):
+        assert default_controller("floating", plant) == "ct"
+    log = walk(talos, 1)
+    assert (log.plant, log.controller, log.verdict) == ("contact-3d", "whole-body QP + DCM", "walks")
+    assert log.covered()[1] > 0.2  # one step of 0.25 m carries the CoM more than 0.2 m [m]
+    assert walk(talos, 1, plant="ideal").controller == "computed torque"

@@ -163,7 +163,9 @@ def test_walk_another_robot_writes_the_same_outputs_and_view_plays_them(tmp_path
     from biped_pin import WalkLog
 
     log = WalkLog.load(tmp_path / "walk.npz")
-    assert log.robot == "talos_legs" and log.plant == "constrained" and log.q.shape[1] == 19
+    # a floating robot's default: the whole-body QP on MuJoCo's floor
+    assert log.robot == "talos_legs" and log.plant == "contact-3d" and log.q.shape[1] == 19
+    assert log.controller == "whole-body QP + DCM"
     served = run("view", str(tmp_path / "walk.npz"), "--seconds", "1")
     assert served.returncode == 0, served.stderr
     assert "http://127.0.0.1:" in served.stdout
@@ -236,7 +238,8 @@ def test_a_failed_walk_leaves_no_folder_and_a_new_run_no_stale_file(tmp_path):
     assert run("walk", "--steps", "1", "--judge", "sagittal", "--all", "--out", str(folder)).returncode == 0
     assert (folder / "walk_reaction_torque.png").exists()
     (folder / "mine.txt").write_text("not biped-pin's")
-    assert run("walk", "--robot", "talos_legs", "--steps", "1", "--all", "--out", str(folder)).returncode == 0
+    assert run("walk", "--robot", "talos_legs", "--plant", "constrained", "--steps", "1", "--all", "--out",
+               str(folder)).returncode == 0
     names = sorted(p.name for p in folder.iterdir() if not p.name.startswith("."))
     # The thesis walk's reaction-torque figure is gone with the thesis run; the user's file stays.
     assert names == ["mine.txt", "replay.html", "walk.csv", "walk.npz", "walk_cog_zmp.png", "walk_joints.png",

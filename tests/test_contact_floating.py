@@ -105,7 +105,7 @@ def test_a_floating_robot_has_no_planar_contact_plant():
 def test_talos_walks_on_a_real_floor(talos):
     """Two steps of Talos legs with MuJoCo's contacts: the verdict is walks, its CoP
     margins positive, and in double support each foot's own CoP lies in its sole."""
-    log = walk(talos, 2, plant="contact-3d")
+    log = walk(talos, 2, controller="ct", plant="contact-3d")
     assert log.verdict == "walks", log.verdict_line()
     assert log.plant == "contact-3d"
     assert log.min_margin("zmp")[0] > 0.002
@@ -131,7 +131,7 @@ def test_talos_walks_on_a_real_floor(talos):
 def test_g1_tips_over_the_heel_the_plan_passes(g1):
     """G1's plan passes its sole hull's heel at the start of single support (-4.4 mm, the
     constrained plant's inference): on MuJoCo's floor the right foot really rolls over it."""
-    log = walk(g1, 1, plant="contact-3d")
+    log = walk(g1, 1, controller="ct", plant="contact-3d")
     assert log.verdict in ("tips", "diverged")
     assert "right sole, heel" in log.verdict_detail
     t_tip = float(log.verdict_detail.split("tips at t = ")[1].split(" s")[0]) if log.verdict == "diverged" \

@@ -13,7 +13,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 @pytest.mark.parametrize("script, words", [
     ("thesis_walk.py", ["thesis: 10.0 s, welded plant", "verdict: walks", "minimum sagittal ZMP margin 36.6 mm",
                         "judged in the sole's polygon: tips"]),
-    ("talos_walk.py", ["talos_legs:", "constrained plant", "minimum ZMP margin in the support polygon 13.4 mm"]),
+    ("talos_walk.py", ["talos_legs: whole-body QP + DCM, contact-3d plant; 4 steps", "verdict: walks",
+                       "minimum ZMP margin in the support polygon"]),
     ("small_sweep.py", ["stride", "controller", "completed"]),
 ])
 def test_example_runs(script, words, tmp_path):

@@ -12,8 +12,11 @@ from tests.helpers import SAGITTAL, run_cli
 def test_default_gait_is_exported_and_says_each_robot_s_own(robot):
     assert default_gait(robot) == WalkGait()  # Table 4.2
     assert default_gait(robot).advance == pytest.approx(0.15)  # the footprint spacing: half the stride
-    floating = default_gait(load_robot("talos_legs"))
+    talos = load_robot("talos_legs")
+    floating = default_gait(talos, "ct")  # computed torque's slow walk in the plants that hold the soles
     assert floating.ds_duration > 0 and floating.advance == pytest.approx(0.1)
+    paced = default_gait(talos)  # the whole-body QP's, a floating robot's default law on MuJoCo's floor
+    assert paced.advance / (paced.duration + paced.ds_duration) >= 0.25
 
 
 def test_step_length_is_half_the_stride_in_the_cli(tmp_path):
@@ -32,7 +35,7 @@ def test_ds_duration_sets_a_floating_robot_s_double_supports_and_the_thesis_robo
     assert r.returncode == 2 and "--dt" in r.stderr and "double-support duration" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1 and not (tmp_path / "t").exists()
     talos = load_robot("talos_legs")
-    g = default_gait(talos)
+    g = default_gait(talos, "ct")
 
     def timing(gait):
         phases, _ = plan(talos, 1, gait)

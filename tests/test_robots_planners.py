@@ -108,7 +108,7 @@ def test_side_steps_and_a_walk_to_a_target_pose():
 
     talos = load_robot("talos_legs")
     fs = side_steps(*_standing_feet(talos), 2, 0.08)
-    log = walk(talos, len(fs) - 1, planner="mpc", footsteps=fs)
+    log = walk(talos, len(fs) - 1, planner="mpc", footsteps=fs, plant="constrained")
     assert log.verdict == "walks", log.verdict_line()
     assert log.min_margin("zmp")[0] > 0.005
     for j, leg in enumerate(("right", "left")):
@@ -117,7 +117,7 @@ def test_side_steps_and_a_walk_to_a_target_pose():
     g1 = load_robot("g1")
     fs = to_target(*_standing_feet(g1), 0.15, 0.05, 0.3, max_length=0.1, max_yaw=0.2)
     quick = WalkGait(duration=1.0, stride=0.2, ds_duration=0.6, cog_bound=0.5)
-    log = walk(g1, len(fs) - 1, quick, planner="mpc", footsteps=fs)
+    log = walk(g1, len(fs) - 1, quick, planner="mpc", footsteps=fs, plant="constrained")
     assert log.verdict == "walks", log.verdict_line()
     r, left = _sole_pose(log, 0), _sole_pose(log, 1)
     np.testing.assert_allclose([(r[0] + left[0]) / 2, (r[1] + left[1]) / 2, r[2], left[2]], [0.15, 0.05, 0.3, 0.3],
@@ -130,7 +130,7 @@ def test_footsteps_are_checked():
     talos = load_robot("talos_legs")
     fs = side_steps(*_standing_feet(talos), 1, 0.05)
     with pytest.raises(InvalidParameter, match="need planner"):
-        walk(talos, len(fs) - 1, footsteps=fs)
+        walk(talos, len(fs) - 1, footsteps=fs, controller="ct")
     with pytest.raises(InvalidParameter, match="footsteps for"):
         walk(talos, len(fs), planner="mpc", footsteps=fs)
     with pytest.raises(InvalidParameter, match="alternate"):

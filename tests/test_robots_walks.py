@@ -89,7 +89,7 @@ def test_closed_loop_simulation_tracks_the_walk_and_agrees_on_the_zmp(name):
 
     b = load_biped(name)
     plan = walk(b, 1, plant="ideal")
-    sim = walk(b, 1)
+    sim = walk(b, 1, plant="constrained")  # under computed torque, its law in a plant that holds the soles
     assert sim.plant == "constrained"
     assert np.abs(sim.q - sim.q_ref).max() < 2e-4
     g = -b.robot.model.gravity.linear[2]

@@ -101,7 +101,7 @@ def test_a_law_too_stiff_for_the_period_fails_while_standing_and_says_so(thesis)
 def test_a_stiff_floating_law_fails_while_standing_in_3d(talos):
     """Talos under contact-consistent computed torque at Kp = 4e6 / s^2 on MuJoCo's floor:
     its standing phase blows up, and is reported as such."""
-    log = walk(talos, 1, plant=FloatingContactPlant(kp=4e6, kv=4e3))
+    log = walk(talos, 1, controller="ct", plant=FloatingContactPlant(kp=4e6, kv=4e3))
     assert log.verdict == "diverged" and "while standing before the walk" in log.verdict_detail, log.verdict_line()
     assert log.verdict_time < 0.0
 
@@ -173,7 +173,7 @@ def test_the_ideal_plants_torques_are_the_constrained_plants_at_zero_error(talos
     """The ideal plant's joint torques (contact-consistent inverse dynamics of the plan) are
     what the constrained plant's law applies while it tracks the plan to 0.2 mrad: the two
     agree to 1 % of the peak torque at the plan's samples."""
-    ideal, sim = walk(talos, 1, plant="ideal"), walk(talos, 1)
+    ideal, sim = walk(talos, 1, plant="ideal"), walk(talos, 1, plant="constrained")
     k = np.searchsorted(sim.time, ideal.time - 1e-9)
     k = k[k < sim.time.size]
     err = np.abs(sim.tau[k] - ideal.tau[:k.size]).max()
@@ -230,7 +230,7 @@ def test_a_blow_up_of_a_floating_robot_in_3d_is_named_at_its_time(talos, tmp_pat
     monkeypatch.chdir(tmp_path)
     plant = FloatingContactPlant(push=(1.0, 2.0, (1.0, 0.0, 0.0)))
     plant.push = (1.0, 2.0, (float("nan"), 0.0, 0.0))
-    log = walk(talos, 1, plant=plant)
+    log = walk(talos, 1, controller="ct", plant=plant)
     assert log.verdict == "diverged" and "mjWARN_BAD" in log.verdict_detail, log.verdict_line()
     assert 1.0 < log.verdict_time <= 1.0 + 1e-3 and log.time[-1] == pytest.approx(1.0)
     assert os.listdir(tmp_path) == []

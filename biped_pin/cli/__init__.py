@@ -69,12 +69,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid", "wbc"], default=None,
                    help="computed torque, PD, PD + gravity, PID (the thesis robot), or wbc: the torque-limited "
                         "whole-body QP with DCM balance feedback (floating bases, on MuJoCo's floor, at the robot's "
-                        "walking pace by default; docs/control.md) (default ct)")
+                        "walking pace; docs/control.md) (default: ct for the thesis robot; for talos_legs and g1 "
+                        "wbc, or ct in the constrained and ideal plants)")
     p.add_argument("--k-dcm", type=nonnegative_float, default=None,
                    help="wbc's DCM feedback gain [1/s] (default 3; 0: no balance feedback)")
     p.add_argument("--dt", type=positive_float, default=1e-3, help="control period [s] (default 0.001)")
     p.add_argument("--duration", type=positive_float,
-                   help="single-support duration [s] (default 2; under wbc 0.6 for talos_legs, 0.5 for g1)")
+                   help="single-support duration [s] (default 2; under wbc, the floating robots' default, 0.6 for "
+                        "talos_legs, 0.5 for g1)")
     p.add_argument("--ds-duration", type=nonnegative_float,
                    help="double-support duration [s] at each change of support (floating bases; default 2, under "
                         "wbc 0.2 for talos_legs, 0.1 for g1); the thesis robot's after each change of base "
@@ -104,8 +106,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-steps", type=positive_int, default=200, help="the most steps accepted (default 200)")
     p.add_argument("--plant", default=None,
                    choices=["welded", "constrained", "ideal", "contact-planar", "contact-3d"],
-                   help="the simulated robot: welded (the thesis robot's default), constrained (floating bases' "
-                        "default), ideal, contact-planar (thesis robot), contact-3d (MuJoCo, every robot)")
+                   help="the simulated robot: welded (the thesis robot's default), constrained (soles held; floating "
+                        "bases under ct), ideal, contact-planar (thesis robot), contact-3d (MuJoCo's floor, every "
+                        "robot; floating bases' default)")
     p.add_argument("--friction", type=positive_float, default=1.0, help="floor friction coefficient (default 1)")
     p.add_argument("--push", type=push_spec, metavar="T,DURATION,FX,FY,FZ",
                    help="a world force [N] on the base (the thesis robot's torso) for DURATION s from T s of the "
@@ -116,9 +119,9 @@ def build_parser() -> argparse.ArgumentParser:
                            "footsteps, 2 x --steps - 1 changes of support); floating bases, LIPM planners")
     feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default=None,
-                   help="CoM planner: the thesis's pendulum (default), ZMP preview control (floating bases) or the "
-                        "ZMP-constrained LIPM QP (floating bases in both axes, the thesis robot sagittally; the "
-                        "default under wbc)")
+                   help="CoM planner: the thesis's pendulum (default under ct, pd, pdg, pid), ZMP preview control "
+                        "(floating bases) or the ZMP-constrained LIPM QP (floating bases in both axes, the thesis "
+                        "robot sagittally; the default under wbc)")
     p.add_argument("--judge", choices=["3d", "sagittal"], default="3d",
                    help="tipping judged in the sole's polygon (3d, default) or at heel and toe only (the thesis's "
                         "planar criterion)")

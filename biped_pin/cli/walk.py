@@ -27,6 +27,7 @@ def walk_verb(args: argparse.Namespace) -> int:
         FLOATING_PLAN_DT,
         MAX_WALK_SAMPLES,
         check_push_time,
+        default_controller,
         default_gait,
         walk,
         walk_samples,
@@ -54,14 +55,17 @@ def walk_verb(args: argparse.Namespace) -> int:
     if robot.base == "welded" and args.controller == "wbc":
         usage("argument --controller: 'wbc' balances a floating base; the thesis robot's torso is held upright by its "
               "plant, expected ct, pd, pdg or pid")
+    if args.controller is None:  # a floating robot balances on MuJoCo's floor unless its soles are held
+        args.controller = default_controller(robot.base, args.plant)
     if args.k_dcm is not None and args.controller != "wbc":
         usage("argument --k-dcm: the DCM gain is wbc's, expected --controller wbc")
     if args.controller == "wbc":
         if args.plant not in (None, "contact-3d"):
             usage(f"argument --plant: {args.plant!r}: wbc balances on MuJoCo's floor, expected contact-3d")
         if args.planner == "thesis":
-            usage("argument --planner: 'thesis' stops the CoM at each step; wbc balances a continuous walk from a "
-                  "LIPM planner, expected mpc (its default) or preview")
+            usage("argument --planner: 'thesis' stops the CoM at each step; wbc (a floating robot's default on "
+                  "MuJoCo's floor) balances a continuous walk from a LIPM planner, expected mpc (its default) or "
+                  "preview, or --controller ct")
         args.plant = "contact-3d"
     if args.plant is not None:
         from biped_pin.sim.factory import get_plant
@@ -85,7 +89,7 @@ def walk_verb(args: argparse.Namespace) -> int:
                                ("lateral_shift", args.lateral_shift), ("ds_duration", args.ds_duration),
                                ("first_ds", args.first_ds), ("last_ds", args.last_ds))
              if v is not None}
-    gait = replace(default_gait(robot, args.controller or "ct"), **given)
+    gait = replace(default_gait(robot, args.controller), **given)
     plan_dt = args.dt if robot.base == "welded" else FLOATING_PLAN_DT
     for flag, T in (("--duration", gait.duration), ("--ds-duration", gait.ds_duration),
                     ("--first-ds", gait.double_support("first")), ("--last-ds", gait.double_support("last"))):
@@ -110,7 +114,7 @@ def walk_verb(args: argparse.Namespace) -> int:
     footsteps = _footsteps(args, robot)
     if footsteps is not None:
         n = len(footsteps) - 1
-    controller = args.controller or "ct"
+    controller = args.controller
     ends = robot.base == "floating"
     samples = walk_samples(n, gait, args.dt, ends)
     if samples > MAX_WALK_SAMPLES:  # before the walk's phases are even listed

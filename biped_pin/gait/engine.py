@@ -103,24 +103,42 @@ FLOATING_CONTROLLERS = ("ct", "wbc")
 stabiliser on the measured state (:mod:`biped_pin.control.balance`; MuJoCo's floor)."""
 
 
-def default_gait(robot: Biped, controller: str = "ct") -> WalkGait:
-    """Table 4.2's gait for the thesis robot; for a floating base, :data:`FLOATING_GAIT`
-    (the slow walk computed torque holds) or, under ``controller="wbc"``, the robot's
-    walking pace (:data:`~biped_pin.gait.params.BALANCED_GAITS`; a robot outside the
-    registry gets :data:`FLOATING_GAIT`).
+def default_controller(base: str, plant=None) -> str:
+    """The law a walk takes when none is named: ``"ct"`` for the thesis robot (``base``
+    ``"welded"``); for a floating base, the whole-body QP (``"wbc"``) on MuJoCo's floor
+    (``plant`` None or ``"contact-3d"``), and contact-consistent computed torque in the
+    plants that hold the soles (``"constrained"``, ``"ideal"``), where no floor is there
+    to balance on.
+    """
+    if base == "welded":
+        return "ct"
+    name = plant if plant is None or isinstance(plant, str) else str(getattr(plant, "name", plant))
+    return "wbc" if name in (None, "contact-3d") else "ct"
+
+
+def default_gait(robot: Biped, controller: str | None = None) -> WalkGait:
+    """The gait a walk takes when none is given. Table 4.2's for the thesis robot; for a
+    floating base under the whole-body QP (``"wbc"``, its default law), the robot's walking
+    pace (:data:`~biped_pin.gait.params.BALANCED_GAITS`; a robot outside the registry gets
+    :data:`FLOATING_GAIT`); under computed torque, :data:`FLOATING_GAIT`, the slow walk it
+    holds. ``controller`` None: the robot's default law on its default plant.
     """
     if robot.base == "welded":
         return WalkGait()
-    return BALANCED_GAITS.get(robot.name, FLOATING_GAIT) if controller == "wbc" else FLOATING_GAIT
+    law = default_controller(robot.base) if controller is None else controller
+    return BALANCED_GAITS.get(robot.name, FLOATING_GAIT) if law == "wbc" else FLOATING_GAIT
 
 
 def check_floating_law(controller, plant) -> str:
-    """The floating robot's law by its short name, and its plant's name (``plant`` None:
-    the law's default, ``"constrained"`` for ct, ``"contact-3d"`` for wbc).
+    """The floating robot's law by its short name (None: :func:`default_controller`), and its
+    plant's name (``plant`` None: the law's default, ``"constrained"`` for ct, ``"contact-3d"``
+    for wbc).
 
     Raises:
         InvalidParameter: An unknown law, or wbc in a plant other than MuJoCo's floor.
     """
+    if controller is None:
+        controller = default_controller("floating", plant)
     if not isinstance(controller, str) or controller not in FLOATING_CONTROLLERS:
         raise InvalidParameter(f"controller = {controller!r}: a floating-base robot is tracked by one of "
                                f"{list(FLOATING_CONTROLLERS)} (contact-consistent computed torque, the whole-body "
@@ -139,7 +157,7 @@ def walk(
     n_steps: int,
     gait: WalkGait | None = None,
     *,
-    controller: str | Controller = "ct",
+    controller: str | Controller | None = None,
     plant: str | Plant | None = None,
     motors: MotorBank | None = None,
     dt: float = 1e-3,
@@ -164,11 +182,14 @@ def walk(
             posture, n_steps - 1 middle steps, and a final step back to it.
         gait: The walk's parameters (:func:`default_gait` when omitted).
         controller: A law, or the short name of a default one (:data:`CONTROLLERS` for the
-            thesis robot, :data:`FLOATING_CONTROLLERS` for a floating base).
+            thesis robot, :data:`FLOATING_CONTROLLERS` for a floating base); when omitted,
+            :func:`default_controller`: ``"ct"`` for the thesis robot, and for a floating base
+            ``"wbc"`` on MuJoCo's floor (the default plant) or ``"ct"`` in a plant that holds
+            the soles.
         plant: The simulated robot: a name of :data:`biped_pin.sim.factory.PLANTS`
             or a plant; the robot's default (``"welded"`` for the thesis robot,
-            ``"constrained"`` for a floating base, ``"contact-3d"`` under ``"wbc"``) when
-            omitted.
+            ``"contact-3d"`` for a floating base under ``"wbc"``, ``"constrained"`` under
+            ``"ct"``) when omitted.
         motors: The actuators (Table 4.1 for the thesis robot when omitted).
         push: ``(start [s], end [s], (fx, fy, fz) [N])``, a world force on the base (the thesis
             robot's torso) over that time of the walk; a MuJoCo contact plant named in ``plant``.
@@ -216,6 +237,8 @@ def walk(
         raise InvalidParameter(f"{robot.name}: gravity {gravity:.3g} m/s^2 and mass {robot.mass:.3g} kg; a walk needs "
                                f"gravity >= {MIN_GRAVITY} m/s^2 and a robot of >= {MIN_MASS} kg (with neither, no "
                                "ground reaction or ZMP exists)")
+    if controller is None:
+        controller = default_controller(robot.base, plant)
     if robot.base == "floating":
         named = check_floating_law(controller, plant)
         plant = named if plant is None else plant
@@ -224,9 +247,11 @@ def walk(
     if planner is None:
         planner = "mpc" if controller == "wbc" else "thesis"
     if controller == "wbc" and planner == "thesis":
-        raise InvalidParameter("controller 'wbc' with planner 'thesis': the whole-body QP balances a continuous walk "
+        raise InvalidParameter("controller 'wbc' (a floating robot's default on MuJoCo's floor) with planner 'thesis': "
+                               "the whole-body QP balances a continuous walk "
                                "from a LIPM planner; the thesis's pendulum stops the CoM at each step and carries it "
-                               "across in blended double supports; expected planner 'mpc' (the default) or 'preview'")
+                               "across in blended double supports; expected planner 'mpc' (the default) or 'preview', "
+                               "or controller 'ct'")
     g = default_gait(robot, controller if isinstance(controller, str) else "ct") if gait is None else gait
     if not isinstance(g, WalkGait):
         raise InvalidParameter(f"gait = {gait!r}, expected a biped_pin.WalkGait")
@@ -290,9 +315,11 @@ def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float 
     provider solved them), and the state machine's transitions (time [s], from, to).
 
     ``dt`` is the plan's sample period [s] (1 ms for the thesis robot, 10 ms for a
-    floating base by default); the other arguments are :func:`walk`'s.
+    floating base by default); the other arguments are :func:`walk`'s. ``gait`` None: the
+    default gait of a walk with this planner (a floating base's slow walk under the
+    thesis's planner, its walking pace under a LIPM planner).
     """
-    g = default_gait(robot) if gait is None else gait
+    g = default_gait(robot, "ct" if planner == "thesis" else None) if gait is None else gait
     machine = StepStateMachine(n_steps)
     if robot.base == "welded" and footsteps is not None:
         raise InvalidParameter("footsteps: the thesis robot walks straight ahead, sagittally (docs/planners.md)")
@@ -330,12 +357,14 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
     """Walk towards a target ``distance`` [m] ahead, Fig. 4.12: as many whole steps
     as fit before it (a target is not walked into; the remainder is < one step).
     """
-    law = kwargs.get("controller", "ct")
+    law = kwargs.get("controller")
+    law = default_controller(robot.base, kwargs.get("plant")) if law is None else law
     g = default_gait(robot, law if isinstance(law, str) else "ct") if gait is None else gait
     n, _ = steps_for_distance(distance, g)
     return walk(robot, n, g, **kwargs)
 
 
 __all__ = ["CONTROLLERS", "FLOATING_CONTROLLERS", "FLOATING_PLAN_DT", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits",
-           "check_double_supports", "check_floating_law", "check_push_time", "default_gait", "plan", "walk",
+           "check_double_supports", "check_floating_law", "check_push_time", "default_controller",
+           "default_gait", "plan", "walk",
            "walk_samples", "walk_to"]

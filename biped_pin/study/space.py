@@ -26,7 +26,11 @@ RUN_KEYS = ("n_steps", "dt", "poles", "observer_poles", "plant", "friction", "ju
 PARAMETERS = frozenset((*GAIT_KEYS, *PENDULUM_KEYS, *ROBOT_KEYS, *CONTROL_KEYS, *RUN_KEYS))
 """Every parameter a sample may set."""
 
-DEFAULTS: dict[str, Any] = {"n_steps": 2, "dt": 1e-3, "controller": "ct"}
+DEFAULTS: dict[str, Any] = {"n_steps": 2, "dt": 1e-3}
+"""What a sample takes when its space does not say; its ``controller`` when unset is the
+walk's default (:func:`~biped_pin.gait.engine.default_controller`: ``"ct"`` for the thesis
+robot, ``"wbc"`` for a floating robot on MuJoCo's floor, ``"ct"`` in the plants that hold
+its soles)."""
 
 def _choices(name: str) -> list[str] | None:
     """The values a named-choice parameter takes (None: not such a parameter)."""
@@ -174,6 +178,12 @@ def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
         unknown = set(full) - PARAMETERS
         if unknown:
             raise InvalidParameter(f"unknown parameter(s) {sorted(unknown)}; expected some of {sorted(PARAMETERS)}")
+        if "controller" not in full:
+            from biped_pin.gait.engine import default_controller
+
+            held = "constrained" if "engine" in full else None  # the loop an engine names holds the soles
+            full["controller"] = default_controller("welded" if full.get("robot", "thesis") == "thesis" else "floating",
+                                                    full.get("plant", held))
         for name, value in full.items():
             _check_value(name, value)
         _check_size(full)
