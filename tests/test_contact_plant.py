@@ -159,22 +159,41 @@ def test_at_an_instantaneous_change_of_base_the_new_stance_foot_is_not_loaded_ye
 
 
 def test_with_a_double_support_at_each_change_of_base_every_law_walks_in_contact_planar(thesis):
-    """The thesis robot with its changes of base followed by a held double support (the
-    next step's first posture, both soles on the floor): computed torque, PD + gravity and
-    PID walk 2 steps on MuJoCo's sagittal floor with 0.2 s, PD with 0.3 s. PD at 0.2 s
-    still lifts its new stance sole early in the next step (measured at 2.276 s), as PD
-    and PID both lift without one (above, and docs/contact.md)."""
+    """The thesis robot with its changes of base followed by a 0.2 s double support (the
+    next step's first posture, both soles on the floor, reached from the landing posture):
+    computed torque, PD, PD + gravity and PID walk 2 steps on MuJoCo's sagittal floor. PD
+    and PID lift without one (above, and docs/contact.md); without the landing blend PD
+    lifts its new stance sole early in the next step (measured at 2.276 s)."""
     from biped_pin import WalkGait
 
     crit = Criteria(plane="sagittal")
-    for law, T in (("ct", 0.2), ("pdg", 0.2), ("pid", 0.2), ("pd", 0.3)):
-        log = walk(thesis, 2, WalkGait(ds_duration=T), controller=law, plant="contact-planar", criteria=crit)
-        assert log.verdict == "walks", (law, T, log.verdict_line())
-        assert log.covered()[0] == 2 and log.time[-1] == pytest.approx(3 * 2.0 + 2 * T, abs=2e-3)
-    pd = walk(thesis, 2, WalkGait(ds_duration=0.2), controller="pd", plant="contact-planar", criteria=crit)
-    assert pd.verdict == "lifts" and 2.2 < pd.verdict_time < 2.4, pd.verdict_line()
+    for law in ("ct", "pd", "pdg", "pid"):
+        log = walk(thesis, 2, WalkGait(ds_duration=0.2), controller=law, plant="contact-planar", criteria=crit)
+        assert log.verdict == "walks", (law, log.verdict_line())
+        assert log.covered()[0] == 2 and log.time[-1] == pytest.approx(3 * 2.0 + 2 * 0.2, abs=2e-3)
     pid = walk(thesis, 2, controller="pid", plant="contact-planar", criteria=crit)
     assert pid.verdict == "lifts" and 2.0 < pid.verdict_time < 2.2, pid.verdict_line()
+
+
+def test_the_landing_blend_goes_from_the_landing_to_the_plan_with_its_rates():
+    """At the double support's start the reference is the landing posture, at its end the
+    plan's, at rest relative to it at both ends; its rates are its differences."""
+    from biped_pin.control.base import JointReference
+    from biped_pin.sim.contact import landing_blend
+
+    rng = np.random.default_rng(3)
+    plan = JointReference(rng.normal(size=7), rng.normal(size=7), rng.normal(size=7))
+    landed, T, h = rng.normal(size=7) * 0.01, 0.2, 1e-6
+    start, end = landing_blend(plan, landed, 0.0, T), landing_blend(plan, landed, T, T)
+    np.testing.assert_allclose(start.q, plan.q + landed, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(end.q, plan.q, rtol=0, atol=1e-15)
+    for r in (start, end):
+        np.testing.assert_allclose((r.qd, r.qdd), (plan.qd, plan.qdd), rtol=0, atol=1e-15)
+    for t in (0.03, 0.1, 0.17):
+        a, b = landing_blend(plan, landed, t - h, T), landing_blend(plan, landed, t + h, T)
+        mid = landing_blend(plan, landed, t, T)
+        np.testing.assert_allclose(mid.qd - plan.qd, (b.q - a.q) / (2 * h), rtol=1e-6, atol=1e-9)
+        np.testing.assert_allclose(mid.qdd - plan.qdd, (b.qd - a.qd) / (2 * h), rtol=1e-6, atol=1e-7)
 
 
 def test_tipping_allowed_to_go_on_it_ends_when_the_sole_lifts(thesis):

@@ -203,10 +203,14 @@ class ContactPlant:
             left = ph.frame_leg == "left"
             controller.reset()
             ref = ph.reference
+            landed = None  # a thesis double support's landing: measured minus planned posture [rad]
             for s in range(0 if i == 0 else 1, ref.time.size):
                 qj, vj = data.qpos[nroot:].copy(), data.qvel[nvroot:].copy()
                 q, qd = (-qj[::-1], -vj[::-1]) if left else (qj, vj)
                 r = ref.at(s)
+                if ph.kind == "ds" and ph.stance is not None:
+                    landed = q - ref.q[0] if landed is None else landed
+                    r = landing_blend(r, landed, float(ref.time[s] - ref.time[0]), float(ref.time[-1] - ref.time[0]))
                 V = self._command(controller, bank, float(ref.time[s]), q, qd, r)
                 record(k, ph.start + ref.time[s], i, left, q, qd, r.q, V)
                 ctrl = gV * V
@@ -278,6 +282,25 @@ class ContactPlant:
                         base_placement=base[:k], mirrored=mirrored[:k], failure=failure)
 
 
+def landing_blend(r: JointReference, landed: Array, t: float, T: float) -> JointReference:
+    """The thesis robot's double-support reference ``t`` seconds into a double support of
+    ``T`` s: the plan's held posture plus ``landed`` (the posture measured at the change of
+    base minus the plan's, in the new stance's coordinates) w(t / T), with w the quintic
+    from 1 to 0 of zero slope and curvature at both ends (1 - (3.37)'s blend), and its rates.
+
+    The swing leg's tracking error at touchdown becomes, at the instantaneous relabelling
+    (2.39)-(2.40), the new stance leg's error, where the gains are the stance's: without
+    the blend PD turns a 10 mrad lag of its swing ankle into a torque that stands the new
+    stance foot on its toe (docs/contact.md). With it the torques change from the landing
+    posture to the plan's over the double support.
+    """
+    u = min(t / T, 1.0) if T > 0 else 1.0
+    w = 1.0 - u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+    dw = -30.0 * u**2 * (1.0 - u) ** 2 / T if u < 1.0 else 0.0
+    ddw = -60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / T**2 if u < 1.0 else 0.0
+    return JointReference(r.q + w * landed, r.qd + dw * landed, r.qdd + ddw * landed)
+
+
 def flat_posture(biped) -> Array:
     """The posture (4.15) as the thesis means it: both soles flat on the floor.
 
@@ -307,4 +330,4 @@ def flat_posture(biped) -> Array:
     return np.concatenate([q0[:4], sol.x])
 
 
-__all__ = ["SUBSTEPS", "TORSO_BODY", "ContactPlant", "flat_posture"]
+__all__ = ["SUBSTEPS", "TORSO_BODY", "ContactPlant", "flat_posture", "landing_blend"]
