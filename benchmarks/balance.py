@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from biped_pin import default_gait, largest_push, load_robot, walk
+from biped_pin.control.task_qp import COP_MARGIN
 
 # 0.25 s into a single support [s]: the fourth (left sole) and the third (right sole)
 MID_SS = {"talos_legs": {"left": 3.15, "right": 2.35}, "g1": {"left": 2.55, "right": 1.95}}
@@ -30,6 +31,25 @@ def pace(log) -> str:
     return f"{done} | {travel:.2f} m in {walked:.2f} s ({travel / walked:.3f} m/s)"
 
 
+def ds_cop_past_margin(log, b) -> str:
+    """Double-support samples where a sole's own CoP (MuJoCo's contact forces) is more than
+    1 mm past the QP's margin, and (in brackets) those with that sole carrying more than a
+    tenth of the weight: "right + left (loaded)"."""
+    ds, counts, loaded = log.phase == "ds", [], 0
+    for j, side in enumerate(("right", "left")):
+        R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
+        f = np.einsum("nji,nj->ni", R, log.sole_force[ds, j])
+        cop = np.einsum("nji,nj->ni", R, log.sole_cop[ds, j] - p)  # NaN where the sole does not press
+        P = b.support_polygon(side)
+        x0, x1, y0, y1 = P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()
+        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+        inside = np.minimum.reduce([cop[:, 0] - x0 - mx, x1 - mx - cop[:, 0], cop[:, 1] - y0 - my, y1 - my - cop[:, 1]])
+        past = inside < -1e-3
+        counts.append(int(past.sum()))
+        loaded += int(np.sum(past & (f[:, 2] > 0.1 * b.mass * 9.81)))
+    return f"{counts[0]} + {counts[1]} of {int(ds.sum())} ({loaded})"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="no bisection for the largest push")
@@ -37,8 +57,8 @@ def main() -> None:
     print(f"machine: {platform.machine()}, {platform.processor() or platform.platform()}, "
           f"Python {platform.python_version()}\n")
     print("| robot | law | verdict | steps | walked | min ZMP margin [mm] | max torque / limit | max speed / limit "
-          "| wall [s] |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| wall [s] | DS CoP past the margin |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name in MID_SS:
         b = load_robot(name)
         g = default_gait(b, "wbc")
@@ -49,7 +69,7 @@ def main() -> None:
             tau = np.max(np.abs(log.tau) / b.model.effortLimit[6:]) if len(log.time) else float("nan")
             speed = np.max(np.abs(log.qd[:, 6:]) / b.model.velocityLimit[6:])
             print(f"| {name} | {law} | {log.verdict_line()} | {pace(log)} | {log.zmp_margin.min() * 1e3:.1f} | "
-                  f"{tau:.3f} | {speed:.3f} | {took:.1f} |", flush=True)
+                  f"{tau:.3f} | {speed:.3f} | {took:.1f} | {ds_cop_past_margin(log, b)} |", flush=True)
     print("\n| robot | push (0.2 m/s, 0.1 s) | at [s] | k_dcm = 3 | k_dcm = 0 |")
     print("|---|---|---|---|---|")
     for name, mids in MID_SS.items():

@@ -405,3 +405,44 @@ def test_a_floating_robot_s_default_law_is_the_balanced_one_on_the_floor_and_ct_
     assert (log.plant, log.controller, log.verdict) == ("contact-3d", "whole-body QP + DCM", "walks")
     assert log.covered()[1] > 0.2  # one step of 0.25 m carries the CoM more than 0.2 m [m]
     assert walk(talos, 1, plant="ideal").controller == "computed torque"
+
+
+def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_down(talos):
+    """The plan lands the left sole while it is still 1 mm up: the QP keeps it a swing sole
+    sent down. On the floor its normal force is bounded by the ramp from zero; at the end of
+    a double support the leaving sole's is bounded by the ramp to zero (the QP's wrenches)."""
+    import pinocchio as pin
+
+    from biped_pin.control.balance import FORCE_RAMP, LANDING_SPEED, TOUCH_HEIGHT, BalancedWholeBody
+
+    m, d = talos.model, talos.model.createData()
+    q0, zero = talos.q0.copy(), np.zeros(m.nv)
+    pin.framesForwardKinematics(m, d, q0)
+    q0[2] -= d.oMf[m.getFrameId(talos.sole_frame("left"))].translation[2]  # the higher sole on the floor, z = 0
+    pin.framesForwardKinematics(m, d, q0)
+    assert all(-4e-4 < d.oMf[m.getFrameId(talos.sole_frame(s))].translation[2] < 1e-9 for s in ("right", "left"))
+    law = BalancedWholeBody(talos, m, 0.57)
+    weight = law.weight
+    hold = (q0, zero, zero)
+
+    def fz(side):
+        k = law.last.sides.index(side)
+        return law.last.wrench[6 * k + 2]
+
+    law.clock = (1.0, 0.5, 1.1)
+    law.torque(q0, zero, *hold, ("right",))  # the left sole swings
+    up = q0.copy()
+    up[2] += 1e-3  # the whole robot 1 mm up: the left sole above the floor, the right still held
+    law.clock = (1.1, 1.1, 1.3)
+    law.torque(up, zero, *hold, ("right", "left"))
+    assert law.last.sides == ("right",) and 1e-3 > TOUCH_HEIGHT and LANDING_SPEED > 0
+    law.clock = (1.101, 1.1, 1.3)
+    law.torque(q0, zero, *hold, ("right", "left"))  # on the floor: it touches now
+    assert law.last.sides == ("right", "left") and abs(fz("left")) <= 1e-6 * weight
+    law.clock = (1.101 + FORCE_RAMP / 4, 1.1, 1.3)
+    law.torque(q0, zero, *hold, ("right", "left"))
+    assert fz("left") <= weight / 4 + 1e-6 * weight and fz("right") >= 0.7 * weight
+    law.lifting = "right"
+    law.clock = (1.3 - FORCE_RAMP / 10, 1.1, 1.3)
+    law.torque(q0, zero, *hold, ("right", "left"))
+    assert fz("right") <= weight / 10 + 1e-6 * weight and fz("left") >= 0.85 * weight

@@ -14,10 +14,19 @@ Each control tick, on the measured state (q, v):
    cones, the soles' CoP rectangles and the joints' effort limits, the swing sole,
    the base and the posture tracking the plan by PD.
 
+Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
+plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
+sole, sent down at :data:`LANDING_SPEED`, until it touches; a sole that has just touched,
+and the sole that leaves at the end of a double support, carry a normal force the QP
+bounds by a ramp over :data:`FORCE_RAMP` (from zero after touchdown, to zero at lift-off),
+so that no sole is asked for a load the floor does not give it.
+
 The law has the signature of :class:`~biped_pin.control.whole_body.ContactConsistentCT`
 (``torque(q, v, q_ref, v_ref, a_ref, sides)``), so a plant runs either; a plant that
 knows the walk's time sets ``clock`` (now, the phase's start and end [s]) before each
-call, which the step adjuster needs (without it the footholds are the plan's).
+call, which the step adjuster and the force ramps need (without it the footholds are the
+plan's and no force is ramped), and ``lifting``, the sole that leaves the floor at the end
+of the current double support (None: neither).
 """
 
 from __future__ import annotations
@@ -36,6 +45,15 @@ Array = NDArray[np.float64]
 LANDING_FREEZE = 0.8
 """The landing is recomputed until this fraction of the single support, then held (a
 target that still moves as the sole lands would land it moving)."""
+TOUCH_HEIGHT = 5e-5
+"""A sole whose frame is this far above the floor [m] is not on it (MuJoCo's floor yields
+about 0.03 mm under Talos's whole weight; a landing sole was measured 0.3 mm up at the
+planned touchdown)."""
+LANDING_SPEED = 0.01
+"""The speed [m/s] at which a sole planned on the floor but still above it is sent down."""
+FORCE_RAMP = 0.01
+"""The time [s] over which a sole's normal force bound rises from zero after it touches
+and falls to zero before it lifts."""
 
 
 class BalancedWholeBody:
@@ -66,7 +84,10 @@ class BalancedWholeBody:
                          min((e[3] - e[2]) / 2 for e in self.qp.extent.values())])
         self.adjuster = StepAdjuster(self.stabiliser.omega, room) if k_dcm > 0 else None
         self.clock: tuple[float, float, float] | None = None  # (now, phase start, phase end) [s]
+        self.lifting: str | None = None  # the sole that leaves at the double support's end
         self._landing: tuple[str, Array] | None = None  # the swing sole and its last adjustment [m]
+        self._touched = {"right": -np.inf, "left": -np.inf}  # when each sole on the floor touched it [s]
+        self.weight = self.qp.mass * g  # [N]
 
     @property
     def failures(self) -> int:
@@ -81,6 +102,7 @@ class BalancedWholeBody:
         pin.updateFramePlacements(m, dr)
         c = pin.centerOfMass(m, d, q, v).copy()
         cd = d.vcom[0].copy()
+        sides, late, fmax = self._contacts(sides)
         free = [s for s in ("right", "left") if s not in sides]
         adj = self.adjuster
         if adj is not None and not free and self._landing is not None:  # touchdown: the plan follows the sole
@@ -95,7 +117,12 @@ class BalancedWholeBody:
             swing = {"side": free[0], "pose": dr.oMf[fid].copy(),
                      "velocity": pin.getFrameVelocity(m, dr, fid, LWA).vector.copy(),
                      "acceleration": pin.getFrameClassicalAcceleration(m, dr, fid, LWA).vector.copy()}
-            if adj is not None and self.clock is not None:
+            if free[0] in late:  # down onto the floor where it was to land
+                swing["velocity"][:], swing["acceleration"][:] = 0.0, 0.0
+                swing["velocity"][2] = -LANDING_SPEED
+                if adj is not None and self._landing is not None:
+                    swing["pose"].translation[:2] += adj.swing_shift(free[0], self._landing[1], 1.0, 1.0)[0]
+            elif adj is not None and self.clock is not None:
                 now, t0, t1 = self.clock
                 s = (now - t0) / (t1 - t0)
                 if self._landing is None or s < LANDING_FREEZE:
@@ -110,8 +137,35 @@ class BalancedWholeBody:
         base_acc = R_ref @ a_ref[3:6] + w.kv_base * (R_ref @ v_ref[3:6] - R @ v[3:6]) \
             + w.kp_base * pin.log3(R_ref @ R.T)
         posture = a_ref[6:] + w.kv_posture * (v_ref[6:] - v[6:]) + w.kp_posture * pin.difference(m, q, q_ref)[6:]
-        self.last = self.qp.solve(q, v, com_acc, swing, base_acc, posture, sides)
+        self.last = self.qp.solve(q, v, com_acc, swing, base_acc, posture, sides, fmax)
         return self.last.tau
+
+    def _contacts(self, planned: Sequence[str]) -> tuple[list[str], list[str], dict[str, float]]:
+        """The soles on the floor this tick, the planned ones still above it, and the
+        normal-force bounds [N] of the ramps (``self.data`` holds the measured state's
+        joint placements).
+        """
+        now = None if self.clock is None else self.clock[0]
+        on, late, fmax = [], [], {}
+        for side in ("right", "left"):
+            if side not in planned:
+                self._touched[side] = np.inf  # in the air
+                continue
+            if self._touched[side] == np.inf:  # the plan has landed it: is it on the floor?
+                fid = self.qp.fid[side]
+                pin.updateFramePlacement(self.model, self.data, fid)
+                if self.data.oMf[fid].translation[2] > TOUCH_HEIGHT:
+                    late.append(side)
+                    continue
+                self._touched[side] = -np.inf if now is None else now
+            on.append(side)
+            if now is not None and now - self._touched[side] < FORCE_RAMP:
+                fmax[side] = self.weight * max(now - self._touched[side], 0.0) / FORCE_RAMP
+        if now is not None and len(on) == 2 and self.lifting in on:
+            left = self.clock[2] - now  # type: ignore[index]
+            if left < FORCE_RAMP:
+                fmax[self.lifting] = min(fmax.get(self.lifting, np.inf), self.weight * max(left, 0.0) / FORCE_RAMP)
+        return on, late, fmax
 
 
 __all__ = ["LANDING_FREEZE", "BalancedWholeBody"]

@@ -166,7 +166,7 @@ class WholeBodyQP:
         return np.hstack([np.zeros((G.shape[0], self.model.nv)), G]), h
 
     def solve(self, q: Array, v: Array, com_acc: Array, swing: dict | None, base_acc: Array, posture_acc: Array,
-              sides: Sequence[str]) -> Solution:
+              sides: Sequence[str], fmax: dict[str, float] | None = None) -> Solution:
         """The tick's QP at state (q, v).
 
         Args:
@@ -178,6 +178,7 @@ class WholeBodyQP:
             base_acc: The base's commanded angular acceleration [rad/s^2] (3,), world frame.
             posture_acc: The joints' commanded accelerations (n_act,).
             sides: The stance soles.
+            fmax: Upper bounds [N] on some stance soles' normal forces (a contact's ramp).
         """
         from qpsolvers import solve_qp
 
@@ -255,13 +256,18 @@ class WholeBodyQP:
                 h_rows.append(sign * (bound_q[has] - ahead))
         if k:
             Gs, hs = self._sole_rows(sides)
+            if fmax:  # f_z <= fmax, the normal force of the LOCAL wrench
+                rows = np.zeros((len(fmax), n))
+                for i, side in enumerate(fmax):
+                    rows[i, nv + 6 * list(sides).index(side) + 2] = 1.0
+                Gs, hs = np.vstack([Gs, rows]), np.concatenate([hs, list(fmax.values())])
             G_rows.insert(0, Gs)
             h_rows.insert(0, hs)
         x = solve_qp(P, r, np.vstack(G_rows), np.concatenate(h_rows), A, b, solver="daqp")
         unbounded = x is None
         if x is None:  # the limits cannot all be met: the cones and CoPs kept, the torques clipped after
             self.failures += 1
-            cones = self._sole_rows(sides) if k else (None, None)
+            cones = (G_rows[0], h_rows[0]) if k else (None, None)
             x = solve_qp(P, r, cones[0], cones[1], A, b, solver="daqp")
         if x is None:  # nor the cones: the equalities and the tasks by least squares
             x = np.linalg.lstsq(np.vstack([A, P]), np.concatenate([b, -r]), rcond=None)[0]

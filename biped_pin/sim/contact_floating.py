@@ -191,6 +191,9 @@ class FloatingContactPlant:
         which = np.concatenate([np.full(ph.reference.time.size, i) for i, ph in enumerate(phases)])
         phase_end = [ph.start for ph in phases[1:]] + [float(plan_time[-1])]
         sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases]
+        other = {"right": "left", "left": "right"}
+        lifting = [other[nxt.phase[3:]] if ph.phase == "ds" and nxt.phase.startswith("ss-") else None
+                   for ph, nxt in zip(phases, [*phases[1:], phases[-1]])]  # the sole that leaves at a DS's end
         smap.to_mujoco(plan.q[0], data.qpos)
         feet = [{model.geom(g).id for g in range(model.ngeom) if model.geom(g).name.startswith(f"{leg}_sole")}
                 for leg in ("right", "left")]
@@ -226,8 +229,9 @@ class FloatingContactPlant:
                 if self.push is not None:
                     on = self.push[0] <= t < self.push[1]
                     data.xfrc_applied[base, :3] = self.push[2] if on else 0.0
-                if hasattr(law, "clock"):  # the step adjuster's: now, the phase's start and end [s]
-                    law.clock = (t, phases[which[i]].start, phase_end[which[i]])
+                if not isinstance(law, ContactConsistentCT):  # wbc: for the step adjuster and the force ramps
+                    law.clock = (t, phases[which[i]].start, phase_end[which[i]])  # now, the phase's start, end [s]
+                    law.lifting = lifting[which[i]]
                 tau[j], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[j], V[j], effort, watch,
                                              self.substeps)
                 A[j] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
