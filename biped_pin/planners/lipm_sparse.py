@@ -29,24 +29,16 @@ EPS = 1e-5  # the solver's absolute tolerance (OSQP's ADMM; its polish then solv
 MAX_ITER = 200_000
 
 
-class _Triplets:
-    """A sparse matrix's (row, column, value) entries, zeros left out."""
+def _csc(rows: list[NDArray], cols: list[NDArray], vals: list[NDArray], shape: tuple[int, int]):
+    """A sparse matrix from blocks of (row, column, value) entries, zeros left out (no
+    entry appears twice).
+    """
+    import scipy.sparse as sp
 
-    def __init__(self) -> None:
-        self.rows: list[int] = []
-        self.cols: list[int] = []
-        self.vals: list[float] = []
-
-    def add(self, row: int, col: int, value: float) -> None:
-        if value != 0.0:
-            self.rows.append(row)
-            self.cols.append(col)
-            self.vals.append(float(value))
-
-    def matrix(self, n_rows: int, n_cols: int):
-        import scipy.sparse as sp
-
-        return sp.csc_matrix((self.vals, (self.rows, self.cols)), shape=(n_rows, n_cols))
+    blocks = [np.broadcast_arrays(*block) for block in zip(rows, cols, vals)]  # each block's entries, paired
+    r, c, v = (np.concatenate([np.ravel(block[i]) for block in blocks]) for i in range(3))
+    keep = v != 0.0
+    return sp.csc_matrix((v[keep], (r[keep].astype(np.int64), c[keep].astype(np.int64))), shape=shape)
 
 
 def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.05, g: float = 9.81,
@@ -66,66 +58,68 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
     c, cmid, bmid = C[0], (C @ Ah)[0], float((C @ Bh)[0, 0])
     nx = 6 * N
 
-    def xi(axis: int, k: int) -> int:  # the first index of x_k (k = 1..N)
+    n = nx + 2 * N
+    node = np.arange(2 * N) * 3  # the first index of x_k, (axis, k = 1..N) in order
+
+    def xi(axis: int, k: NDArray) -> NDArray:  # the first index of x_k (k = 1..N)
         return (axis * N + k - 1) * 3
 
-    def ui(axis: int, k: int) -> int:  # u_k (k = 0..N-1)
+    def ui(axis: int, k: NDArray) -> NDArray:  # u_k (k = 0..N-1)
         return nx + axis * N + k
 
     x0 = np.zeros((2, 3))
     x0[:, 0] = supports[0].zmp_from if start is None else start
     ref = zmp_reference(supports, t[1:])
+    r3 = np.arange(3)
     # Objective: W_zmp (c . x_k)^2 - 2 W_zmp ref c . x_k per node, W_jerk u^2.
-    obj = _Triplets()
-    q = np.zeros(nx + 2 * N)
     cc = W_ZMP * np.outer(c, c)
-    for axis in range(2):
-        for k in range(1, N + 1):
-            i = xi(axis, k)
-            for r in range(3):
-                for col in range(3):
-                    obj.add(i + r, i + col, cc[r, col])
-            q[i:i + 3] = -W_ZMP * ref[k - 1, axis] * c
-    for j in range(nx, nx + 2 * N):
-        obj.add(j, j, W_JERK)
-    P = obj.matrix(nx + 2 * N, nx + 2 * N)
+    jerk = np.arange(nx, n)
+    P = _csc([node[:, None, None] + r3[:, None], jerk], [node[:, None, None] + r3[None, :], jerk],
+             [np.broadcast_to(cc, (2 * N, 3, 3)), np.full(2 * N, W_JERK)], (n, n))
+    q = np.zeros(n)
+    q[:nx] = (-W_ZMP * ref.T[:, :, None] * c).ravel()
     # Dynamics and the final rest: x_{k+1} - A x_k - B u_k = 0 (x_0 on the right), x_N = end.
-    dyn, beq = _Triplets(), list[float]()
+    # Rows per axis: 3 per step k (r = 0..2), then the 3 of the end.
     end = supports[-1].zmp_to
+    rows: list[NDArray] = []
+    cols: list[NDArray] = []
+    vals: list[NDArray] = []
+    beq = np.zeros(2 * (3 * N + 3))
+    k = np.arange(N)
     for axis in range(2):
-        for k in range(N):
-            for r in range(3):
-                row = len(beq)
-                dyn.add(row, xi(axis, k + 1) + r, 1.0)
-                if k > 0:
-                    for col in range(3):
-                        dyn.add(row, xi(axis, k) + col, -A[r, col])
-                dyn.add(row, ui(axis, k), -B[r, 0])
-                beq.append(float((A @ x0[axis])[r]) if k == 0 else 0.0)
-        for r, v in enumerate((end[axis], 0.0, 0.0)):
-            dyn.add(len(beq), xi(axis, N) + r, 1.0)
-            beq.append(float(v))
-    Aeq = dyn.matrix(len(beq), nx + 2 * N)
-    # The ZMP in the supports, as lipm_mpc places it: nodes, boundary nodes, midpoints.
-    ineq, h = _Triplets(), list[float]()
+        base = axis * (3 * N + 3)
+        row = base + 3 * k[:, None] + r3  # (N, 3)
+        rows += [row, row[1:, :, None] + 0 * r3, row, base + 3 * N + r3]
+        cols += [xi(axis, k + 1)[:, None] + r3, np.broadcast_to(xi(axis, k[1:])[:, None, None] + r3, (N - 1, 3, 3)),
+                 np.broadcast_to(ui(axis, k)[:, None], (N, 3)), xi(axis, np.array([N]))[0] + r3]
+        vals += [np.ones((N, 3)), np.broadcast_to(-A, (N - 1, 3, 3)), np.broadcast_to(-B[:, 0], (N, 3)), np.ones(3)]
+        beq[base:base + 3] = A @ x0[axis]
+        beq[base + 3 * N:base + 3 * N + 3] = (end[axis], 0.0, 0.0)
+    Aeq = _csc(rows, cols, vals, (beq.size, n))
+    # The ZMP in the supports, as lipm_mpc places it: nodes, boundary nodes, midpoints;
+    # one row per (site group, half-plane, node), in that order.
+    rows, cols, vals, sites, m = [], [], [], [], 0
     for kind, ks, a, b in zmp_sites(supports, t, dt):
-        for ai, bi in zip(a, b):
-            for k in ks.tolist():
-                row, rhs = len(h), float(bi - margin)
-                for axis in range(2):
-                    if kind == "node":  # p_{k+1} = c . x_{k+1}
-                        for r in range(3):
-                            ineq.add(row, xi(axis, k + 1) + r, ai[axis] * c[r])
-                    else:  # the midpoint of step k: cmid . x_k + bmid u_k
-                        if k == 0:
-                            rhs -= float(ai[axis] * (cmid @ x0[axis]))
-                        else:
-                            for r in range(3):
-                                ineq.add(row, xi(axis, k) + r, ai[axis] * cmid[r])
-                        ineq.add(row, ui(axis, k), ai[axis] * bmid)
-                h.append(rhs)
-    G = ineq.matrix(len(h), nx + 2 * N)
-    z = solve_qp(P, q, G, np.array(h), Aeq, np.array(beq), solver="osqp", eps_abs=EPS, eps_rel=0.0, polishing=True,
+        ks, a = np.asarray(ks, dtype=np.int64), np.asarray(a, dtype=float)
+        row = m + np.arange(a.shape[0] * ks.size).reshape(a.shape[0], ks.size)  # (half-plane, node)
+        rhs = np.broadcast_to((np.asarray(b, dtype=float) - margin)[:, None], row.shape).copy()
+        first = ks == 0
+        for axis in range(2):
+            ax = a[:, axis, None, None]  # the half-plane's normal's component [-]
+            if kind == "node":  # p_{k+1} = c . x_{k+1}
+                rows.append(row[:, :, None])
+                cols.append((xi(axis, ks + 1)[:, None] + r3)[None])
+                vals.append(ax * c)
+            else:  # the midpoint of step k: cmid . x_k + bmid u_k (x_0 on the right)
+                rhs[:, first] -= (a[:, axis] * (cmid @ x0[axis]))[:, None]
+                rows += [row[:, ~first, None], row]
+                cols += [(xi(axis, ks[~first])[:, None] + r3)[None], ui(axis, ks)[None]]
+                vals += [ax * cmid, ax[:, :, 0] * bmid]
+        sites.append(rhs.ravel())
+        m += row.size
+    G = _csc(rows, cols, vals, (m, n))
+    h = np.concatenate(sites) if sites else np.zeros(0)
+    z = solve_qp(P, q, G, h, Aeq, beq, solver="osqp", eps_abs=EPS, eps_rel=0.0, polishing=True,
                  raise_error=False, max_iter=MAX_ITER, verbose=False)
     if z is None:
         raise infeasible(supports, margin, height)
