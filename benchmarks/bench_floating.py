@@ -42,7 +42,7 @@ def median_time(fn, repeats: int) -> float:
 def main() -> None:
     talos = load_robot("talos_legs")
     compiled = native_constrained.extension() is not None
-    phases, _ = plan(talos, N_STEPS)
+    phases, _ = plan(talos, N_STEPS, planner="thesis")
     plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
     Q, V, A = (np.concatenate([getattr(ph.reference, k) for ph in phases]) for k in ("q", "qd", "qdd"))
     sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases for _ in ph.reference.time]
@@ -57,7 +57,7 @@ def main() -> None:
         print("the biped-pin-native extension is not installed: no compiled rows (pip install ./native)")
     tep = median_time(lambda: walk(talos, N_STEPS, plant=ConstrainedPlant(engine="python")), 1)
     rows.append(("the same walk, Python loop (engine='python')", tep))
-    tpl = median_time(lambda: plan(talos, N_STEPS), 3)
+    tpl = median_time(lambda: plan(talos, N_STEPS, planner="thesis"), 3)
     rows.append(("the plan alone (numerical IK of every sample)", tpl))
     tc = None
     if compiled:

@@ -401,6 +401,10 @@ def test_a_floating_robot_s_default_law_is_the_balanced_one_on_the_floor_and_ct_
     assert default_controller("floating") == default_controller("floating", "contact-3d") == "wbc"
     for plant in ("constrained", "ideal", ConstrainedPlant()):
         assert default_controller("floating", plant) == "ct"
+    from biped_pin import plan
+
+    phases, _ = plan(talos, 1)  # what walk(talos, 1) walks: 0.5 + 0.6 + 0.2 + 0.6 + 0.5 s, 10 ms samples
+    assert phases[-1].start + phases[-1].reference.time[-1] == pytest.approx(2.4 - 0.01, abs=1e-9)
     log = walk(talos, 1)
     assert (log.plant, log.controller, log.verdict) == ("contact-3d", "whole-body QP + DCM", "walks")
     assert log.covered()[1] > 0.2  # one step of 0.25 m carries the CoM more than 0.2 m [m]

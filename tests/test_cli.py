@@ -389,6 +389,11 @@ def test_unbounded_walks_are_refused_before_any_work(tmp_path, args, flag):
     (["--robot", "talos_legs", "--controller", "pd"], "--controller"),
     (["--robot", "talos_legs", "--plant", "contact-planar"], "--plant"),
     (["--robot", "g1", "--plant", "welded"], "--plant"),
+    (["--planner", "preview"], "--planner"),  # the thesis robot's steps must end at rest
+    (["--k-dcm", "1"], "--k-dcm"),  # the thesis robot has no DCM gain
+    (["--robot", "talos_legs", "--plant", "ideal", "--k-dcm", "2"], "--k-dcm"),
+    (["--robot", "g1", "--side-steps", "0.08", "--distance", "1"], "--distance"),  # the footsteps set the length
+    (["--robot", "g1", "--to", "0.4,0.2,0.5", "--steps", "3"], "--steps"),
 ])
 def test_a_law_or_plant_the_robot_cannot_take_is_a_usage_error(tmp_path, args, flag):
     out = run("walk", *args, "--out", str(tmp_path / "o"), timeout=60)

@@ -38,7 +38,7 @@ def test_ds_duration_sets_a_floating_robot_s_double_supports_and_the_thesis_robo
     g = default_gait(talos, "ct")
 
     def timing(gait):
-        phases, _ = plan(talos, 1, gait)
+        phases, _ = plan(talos, 1, gait, planner="thesis")
         return [(p.phase, round(float(p.reference.time[-1] - p.reference.time[0]), 6)) for p in phases]
 
     full, short = timing(g), timing(WalkGait(stride=g.stride, ds_duration=1.0, cog_bound=g.cog_bound))

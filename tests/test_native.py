@@ -186,7 +186,7 @@ def test_the_floating_logs_kinematics_compiled_are_pinocchios_per_sample():
     from biped_pin.sim.factory import get_plant
 
     talos = load_robot("talos_legs")
-    phases, _ = plan(talos, 1)
+    phases, _ = plan(talos, 1, planner="thesis")
     run = get_plant("constrained", talos.base).run(talos, phases, "ct", None, 1e-3)
     run.q[7] = np.nan  # a diverged sample gives NaN rows in both
     ref = floating_kinematics(talos, run, compiled=False)

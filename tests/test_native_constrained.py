@@ -132,7 +132,7 @@ def _runs(robot, friction):
     from biped_pin.gait.engine import plan
     from biped_pin.sim.constrained import simulate_biped
 
-    phases, _ = plan(robot, 1)
+    phases, _ = plan(robot, 1, planner="thesis")
     plan_time = np.concatenate([ph.start + ph.reference.time for ph in phases])
     Q, V, A = (np.concatenate([getattr(ph.reference, k) for ph in phases]) for k in ("q", "qd", "qdd"))
     sides = [("right", "left") if ph.phase == "ds" else (ph.phase[3:],) for ph in phases for _ in ph.reference.time]

@@ -139,6 +139,13 @@ def test_an_interrupted_sweep_resumes_without_recomputing(tmp_path, serial):
     ({"stride": [-0.3]}, "stride"),
     ({"controller": ["lqr"]}, "controller"),
     ({"stride": 0.3}, "must list its values"),
+    # what walk() refuses for the sample's robot, found by a probe to reach the table as "refused" rows
+    ({"robot": ["talos_legs"], "controller": ["pd"]}, "laws are"),
+    ({"robot": ["talos_legs"], "plant": ["welded"]}, "welded bases"),
+    ({"robot": ["g1"], "plant": ["contact-planar"]}, "sagittal plane"),
+    ({"robot": ["g1"], "duration": [0.555]}, "duration = 0.555 s is not a whole number"),
+    ({"planner": ["preview"]}, "end at rest"),
+    ({"plant": ["constrained"]}, "floating bases"),
 ])
 def test_bad_space_is_refused_before_any_work(space, words):
     with pytest.raises(InvalidParameter, match=words):

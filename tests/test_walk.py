@@ -86,7 +86,14 @@ def test_feet_never_penetrate_the_floor_and_land_flat(robot, walk4):
 
 @pytest.mark.parametrize("law", ["ct", "pdg", "pid", "pd"])
 def test_zmp_over_a_four_step_walk(robot, law):
+    """docs/gait.md's table: computed torque and PD + gravity walk the 4 steps; PD and PID
+    scuff their swing sole 1 mm into the floor at its lift-off, about 60 ms in (the log
+    ends there); the sagittal ZMP stays on the sole while each walks; laterally it leaves."""
     log = walk4_log = walk(robot, 4, controller=law, criteria=SAGITTAL)
+    if law in ("ct", "pdg"):
+        assert log.verdict == "walks", log.verdict_line()
+    else:
+        assert log.verdict == "scuffs" and 0.05 < log.verdict_time < 0.07, log.verdict_line()
     assert walk4_log.sagittal_margin.min() > 0.0, f"{law}: sagittal ZMP leaves the sole"
     assert log.lateral_margin.min() < 0.0  # the documented lateral result (docs/errata.md)
     # The real support polygon (the sole's rectangle) is left sideways: its margin is the lateral one.

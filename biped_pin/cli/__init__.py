@@ -64,7 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("walk", help="simulate a walk; write its log (and, on request, figures, a replay, a CSV)")
     how = p.add_mutually_exclusive_group()
-    how.add_argument("--steps", type=positive_int, default=4, help="changes of base (default 4)")
+    how.add_argument("--steps", type=positive_int, default=None,
+                     help="changes of base (default 4); with --side-steps, the side steps")
     how.add_argument("--distance", type=nonnegative_float, help="walk towards a target this far ahead [m]")
     p.add_argument("--controller", choices=["ct", "pd", "pdg", "pid", "wbc"], default=None,
                    help="computed torque, PD, PD + gravity, PID (the thesis robot), or wbc: the torque-limited "

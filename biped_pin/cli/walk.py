@@ -45,6 +45,13 @@ def walk_verb(args: argparse.Namespace) -> int:
     out = output_folder(args.out, "--out")
     if not 1e-5 <= args.dt <= 0.1:  # walk()'s bound above; below 10 us no plant is meant to run
         usage(f"argument --dt: {args.dt} s, expected a control period from 1e-05 to 0.1 s")
+    side, to = getattr(args, "side_steps", None), getattr(args, "to", None)
+    if args.distance is not None and (side is not None or to is not None):
+        usage("argument --distance: with --side-steps or --to the footsteps set how far the robot walks, "
+              "not a distance ahead")
+    if to is not None and args.steps is not None:
+        usage("argument --steps: --to plans its own footsteps to the pose (their number follows from it)")
+    args.steps = 4 if args.steps is None else args.steps
     if args.steps > args.max_steps:
         usage(f"argument --steps: {args.steps} steps is more than {args.max_steps} (--max-steps raises the limit; "
               "a thesis step logs about 2.4 MB)")
@@ -57,8 +64,12 @@ def walk_verb(args: argparse.Namespace) -> int:
               "plant, expected ct, pd, pdg or pid")
     if args.controller is None:  # a floating robot balances on MuJoCo's floor unless its soles are held
         args.controller = default_controller(robot.base, args.plant)
+    if args.k_dcm is not None and robot.base == "welded":
+        usage("argument --k-dcm: the DCM gain is that of wbc, a floating robot's law; the thesis robot has none")
     if args.k_dcm is not None and args.controller != "wbc":
-        usage("argument --k-dcm: the DCM gain is wbc's, expected --controller wbc")
+        usage("argument --k-dcm: the DCM gain is wbc's, expected --controller wbc" + (
+            f" on MuJoCo's floor (--plant contact-3d, the default), not --plant {args.plant}"
+            if args.plant not in (None, "contact-3d") else ""))
     if args.controller == "wbc":
         if args.plant not in (None, "contact-3d"):
             usage(f"argument --plant: {args.plant!r}: wbc balances on MuJoCo's floor, expected contact-3d")
@@ -76,7 +87,10 @@ def walk_verb(args: argparse.Namespace) -> int:
             usage(f"argument --plant: {exc}")
     if args.push is not None and args.plant not in ("contact-planar", "contact-3d"):
         usage(f"argument --push: a push needs a MuJoCo contact plant (--plant contact-planar or contact-3d), not "
-              f"{args.plant or 'the default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
+              f"the {args.plant or 'default ' + ('welded' if robot.base == 'welded' else 'constrained')} plant")
+    if robot.base == "welded" and args.planner == "preview":
+        usage("argument --planner: 'preview': the thesis robot's steps must end at rest where the next begins (its "
+              "change of base is instantaneous), which preview control does not guarantee; expected thesis or mpc")
     if args.ds_duration == 0 and robot.base == "floating":
         usage(f"argument --ds-duration: 0 s: the {args.robot} robot needs double supports to carry its CoM from one "
               "foot to the other, expected > 0")

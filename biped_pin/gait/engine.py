@@ -47,14 +47,15 @@ FLOATING_PLAN_DT = 0.01
 """[s] a floating robot's plan step (its references interpolated to the control period)."""
 
 
-def check_double_supports(gait: WalkGait, step: float = FLOATING_PLAN_DT) -> None:
-    """A floating robot's double supports, each a whole number of plan steps of ``step`` [s].
+def check_support_durations(gait: WalkGait, step: float = FLOATING_PLAN_DT) -> None:
+    """A gait's single and double supports, each a whole number of plan steps of ``step`` [s]
+    (a floating robot's 0.01 s by default).
 
     Raises:
         InvalidParameter: One is not.
     """
-    for name, T in (("ds_duration", gait.ds_duration), ("first_ds", gait.double_support("first")),
-                    ("last_ds", gait.double_support("last"))):
+    for name, T in (("duration", gait.duration), ("ds_duration", gait.ds_duration),
+                    ("first_ds", gait.double_support("first")), ("last_ds", gait.double_support("last"))):
         if T > 0 and (abs(round(T / step) * step - T) > 1e-9 * T or step > T):
             raise InvalidParameter(f"gait {name} = {T} s is not a whole number of the plan's {step} s steps")
 
@@ -264,7 +265,7 @@ def walk(
                                f"more than {MAX_WALK_SAMPLES:.0e}")
     if robot.base == "floating":
         step = FLOATING_PLAN_DT if plan_dt is None else plan_dt
-        check_double_supports(g, step)
+        check_support_durations(g, step)
         for i, f in enumerate(footsteps or ()):
             for name, T in (("duration", getattr(f, "duration", None)), ("ds_duration", getattr(f, "ds_duration", None))):
                 if T is not None and (abs(round(T / step) * step - T) > 1e-9 * T or step > T):
@@ -308,17 +309,21 @@ def actuator_limits(robot: Biped, motors: MotorBank | None = None) -> Limits:
 
 def plan(robot: Biped, n_steps: int, gait: WalkGait | None = None, *, dt: float | None = None,
          pendulum: SpringFootPendulum | None = None, poles: Sequence[float] = THESIS_POLES,
-         observer_poles: Sequence[float] = THESIS_OBSERVER_POLES, planner: str = "thesis",
+         observer_poles: Sequence[float] = THESIS_OBSERVER_POLES, planner: str | None = None,
          footsteps: Sequence | None = None,
          ) -> tuple[list[PlannedPhase], list[tuple[float, int, int]]]:
     """The planned walk: its phases with their joint references (the robot's IK
     provider solved them), and the state machine's transitions (time [s], from, to).
 
     ``dt`` is the plan's sample period [s] (1 ms for the thesis robot, 10 ms for a
-    floating base by default); the other arguments are :func:`walk`'s. ``gait`` None: the
-    default gait of a walk with this planner (a floating base's slow walk under the
-    thesis's planner, its walking pace under a LIPM planner).
+    floating base by default); the other arguments are :func:`walk`'s. ``planner`` None:
+    :func:`walk`'s default for the robot's default law (the thesis's for the thesis robot,
+    the LIPM QP, ``"mpc"``, for a floating base). ``gait`` None: the default gait of a walk
+    with this planner (a floating base's slow walk under the thesis's planner, its walking
+    pace under a LIPM planner), so that ``plan(robot, n)`` plans what ``walk(robot, n)`` walks.
     """
+    if planner is None:
+        planner = "thesis" if robot.base == "welded" else "mpc"
     g = default_gait(robot, "ct" if planner == "thesis" else None) if gait is None else gait
     machine = StepStateMachine(n_steps)
     if robot.base == "welded" and footsteps is not None:
@@ -365,6 +370,6 @@ def walk_to(robot: Biped, distance: float, gait: WalkGait | None = None, **kwarg
 
 
 __all__ = ["CONTROLLERS", "FLOATING_CONTROLLERS", "FLOATING_PLAN_DT", "MAX_STEPS", "MAX_WALK_SAMPLES", "actuator_limits",
-           "check_double_supports", "check_floating_law", "check_push_time", "default_controller",
+           "check_support_durations", "check_floating_law", "check_push_time", "default_controller",
            "default_gait", "plan", "walk",
            "walk_samples", "walk_to"]

@@ -100,9 +100,16 @@ def _check_size(sample: Mapping[str, Any]) -> None:
     """A sample's walk logs no more than a walk accepts, its double supports and its push are
     ones its robot and plant take (before any walk runs).
     """
-    from biped_pin.gait.engine import MAX_WALK_SAMPLES, check_double_supports, check_push_time, walk_samples
+    from biped_pin.gait.engine import (
+        CONTROLLERS,
+        FLOATING_CONTROLLERS,
+        MAX_WALK_SAMPLES,
+        check_push_time,
+        check_support_durations,
+        walk_samples,
+    )
     from biped_pin.gait.params import BALANCED_GAITS, FLOATING_GAIT, WalkGait
-    from biped_pin.sim.factory import CONTACT_PLANTS
+    from biped_pin.sim.factory import CONTACT_PLANTS, get_plant
 
     thesis = sample.get("robot", "thesis") == "thesis"
     if thesis and any(k in sample for k in ("first_ds", "last_ds")):
@@ -110,6 +117,18 @@ def _check_size(sample: Mapping[str, Any]) -> None:
                                "double supports are those at its changes of base (ds_duration), it takes no first_ds "
                                "or last_ds")
     wbc = sample.get("controller") == "wbc"
+    laws = CONTROLLERS if thesis else FLOATING_CONTROLLERS
+    if sample.get("controller") not in laws and not (thesis and wbc):
+        raise InvalidParameter(f"sample {dict(sample)}: the {sample.get('robot', 'thesis')} robot's laws are "
+                               f"{list(laws)}")
+    if "plant" in sample:
+        try:
+            get_plant(str(sample["plant"]), "welded" if thesis else "floating")  # a plant of the robot's base
+        except InvalidParameter as exc:
+            raise InvalidParameter(f"sample {dict(sample)}: {exc}") from None
+    if thesis and sample.get("planner") == "preview":
+        raise InvalidParameter(f"sample {dict(sample)}: the thesis robot's steps must end at rest where the next "
+                               "begins, which preview control does not guarantee; planner = 'thesis' or 'mpc'")
     if thesis and wbc:
         raise InvalidParameter(f"sample {dict(sample)}: controller 'wbc' balances a floating base, not the thesis robot")
     if "k_dcm" in sample and not wbc:
@@ -127,12 +146,12 @@ def _check_size(sample: Mapping[str, Any]) -> None:
         else FLOATING_GAIT
     timing = ("duration", "stride", "ds_duration", "first_ds", "last_ds")
     gait = replace(gait, **{k: v for k, v in gait_values(sample).items() if k in timing})
-    if not thesis:
-        if gait.ds_duration <= 0:
-            raise InvalidParameter(f"sample {dict(sample)}: a floating robot needs double supports, ds_duration > 0")
-        check_double_supports(gait)
-    else:  # the thesis robot's plan is sampled at the control period
-        check_double_supports(gait, float(sample["dt"]))
+    if not thesis and gait.ds_duration <= 0:
+        raise InvalidParameter(f"sample {dict(sample)}: a floating robot needs double supports, ds_duration > 0")
+    try:  # a floating robot's plan steps are 0.01 s; the thesis robot's plan is sampled at the control period
+        check_support_durations(gait) if not thesis else check_support_durations(gait, float(sample["dt"]))
+    except InvalidParameter as exc:
+        raise InvalidParameter(f"sample {dict(sample)}: {exc}") from None
     n = walk_samples(int(sample["n_steps"]), gait, float(sample["dt"]), not thesis)
     if n > MAX_WALK_SAMPLES:
         raise InvalidParameter(f"sample {dict(sample)}: its walk logs {n:.3g} samples, more than {MAX_WALK_SAMPLES:.0e}")
