@@ -413,11 +413,12 @@ def test_a_floating_robot_s_default_law_is_the_balanced_one_on_the_floor_and_ct_
 
 def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_down(talos):
     """The plan lands the left sole while it is still 1 mm up: the QP keeps it a swing sole
-    sent down. On the floor its normal force is bounded by the ramp from zero; at the end of
-    a double support the leaving sole's is bounded by the ramp to zero (the QP's wrenches)."""
+    sent down, until LATE_LIMIT into the double support. Then on the floor its normal force is
+    bounded by the ramp from zero; at the end of a double support the leaving sole's is bounded
+    by the ramp to zero (the QP's wrenches)."""
     import pinocchio as pin
 
-    from biped_pin.control.balance import FORCE_RAMP, LANDING_SPEED, TOUCH_HEIGHT, BalancedWholeBody
+    from biped_pin.control.balance import FORCE_RAMP, LANDING_SPEED, LATE_LIMIT, TOUCH_HEIGHT, BalancedWholeBody
 
     m, d = talos.model, talos.model.createData()
     q0, zero = talos.q0.copy(), np.zeros(m.nv)
@@ -440,10 +441,10 @@ def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_d
     law.clock = (1.1, 1.1, 1.3)
     law.torque(up, zero, *hold, ("right", "left"))
     assert law.last.sides == ("right",) and 1e-3 > TOUCH_HEIGHT and LANDING_SPEED > 0
-    law.clock = (1.101, 1.1, 1.3)
-    law.torque(q0, zero, *hold, ("right", "left"))  # on the floor: it touches now
+    law.clock = (1.1 + LATE_LIMIT, 1.1, 1.3)
+    law.torque(up, zero, *hold, ("right", "left"))  # still up, but it has waited long enough: taken as touching
     assert law.last.sides == ("right", "left") and abs(fz("left")) <= 1e-6 * weight
-    law.clock = (1.101 + FORCE_RAMP / 4, 1.1, 1.3)
+    law.clock = (1.1 + LATE_LIMIT + FORCE_RAMP / 4, 1.1, 1.3)
     law.torque(q0, zero, *hold, ("right", "left"))
     assert fz("left") <= weight / 4 + 1e-6 * weight and fz("right") >= 0.7 * weight
     law.lifting = "right"

@@ -16,7 +16,7 @@ Each control tick, on the measured state (q, v):
 
 Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
 plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
-sole, sent down at :data:`LANDING_SPEED`, until it touches; a sole that has just touched,
+sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most :data:`LATE_LIMIT`); a sole that has just touched,
 and the sole that leaves at the end of a double support, carry a normal force the QP
 bounds by a ramp over :data:`FORCE_RAMP` (from zero after touchdown, to zero at lift-off),
 so that no sole is asked for a load the floor does not give it.
@@ -51,6 +51,10 @@ about 0.03 mm under Talos's whole weight; a landing sole was measured 0.3 mm up 
 planned touchdown)."""
 LANDING_SPEED = 0.01
 """The speed [m/s] at which a sole planned on the floor but still above it is sent down."""
+LATE_LIMIT = 0.04
+"""How long [s] into its double support a landed sole still above the floor is sent down;
+after that it is taken as on the floor (waiting on, Talos lost a push of 130 N it survives
+with this limit, docs/control.md)."""
 FORCE_RAMP = 0.01
 """The time [s] over which a sole's normal force bound rises from zero after it touches
 and falls to zero before it lifts."""
@@ -154,7 +158,8 @@ class BalancedWholeBody:
             if self._touched[side] == np.inf:  # the plan has landed it: is it on the floor?
                 fid = self.qp.fid[side]
                 pin.updateFramePlacement(self.model, self.data, fid)
-                if self.data.oMf[fid].translation[2] > TOUCH_HEIGHT:
+                waited = 0.0 if now is None else now - self.clock[1]  # type: ignore[index]
+                if self.data.oMf[fid].translation[2] > TOUCH_HEIGHT and waited < LATE_LIMIT:
                     late.append(side)
                     continue
                 self._touched[side] = -np.inf if now is None else now
@@ -162,10 +167,11 @@ class BalancedWholeBody:
             if now is not None and now - self._touched[side] < FORCE_RAMP:
                 fmax[side] = self.weight * max(now - self._touched[side], 0.0) / FORCE_RAMP
         if now is not None and len(on) == 2 and self.lifting in on:
-            left = self.clock[2] - now  # type: ignore[index]
-            if left < FORCE_RAMP:
-                fmax[self.lifting] = min(fmax.get(self.lifting, np.inf), self.weight * max(left, 0.0) / FORCE_RAMP)
+            remaining = self.clock[2] - now  # type: ignore[index]  # [s] to the planned lift-off
+            if remaining < FORCE_RAMP:
+                fmax[self.lifting] = min(fmax.get(self.lifting, np.inf),
+                                         self.weight * max(remaining, 0.0) / FORCE_RAMP)
         return on, late, fmax
 
 
-__all__ = ["LANDING_FREEZE", "BalancedWholeBody"]
+__all__ = ["FORCE_RAMP", "LANDING_FREEZE", "LANDING_SPEED", "LATE_LIMIT", "TOUCH_HEIGHT", "BalancedWholeBody"]
