@@ -302,7 +302,7 @@ def _footsteps(args, robot):
     try:
         return to_target(right, left, x, y, yaw, max_length=0.1, max_yaw=0.2, max_steps=args.max_steps)
     except InvalidParameter as exc:
-        usage(f"argument --to: {to!r}: {exc}")
+        usage(f"argument --to: {to!r}: " + str(exc).replace("max_steps = ", "--max-steps "))
 
 
 __all__ = ["is_loopback", "summary_line", "view_verb", "walk_verb"]
