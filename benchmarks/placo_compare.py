@@ -61,6 +61,7 @@ problem.add_constraint(last.vel(last.timesteps) == np.zeros(2))
 problem.add_constraint(last.acc(last.timesteps) == np.zeros(2))
 problem.solve()
 trajs = [l.get_trajectory() for l in lipms]
+seconds = time.perf_counter() - t0  # from building the problem to its trajectories; the sampling below is not timed
 starts = [s["start"] for s in spec["supports"]]
 out = {"com": [], "vel": [], "acc": [], "zmp": []}
 for t in spec["samples"]:
@@ -70,7 +71,7 @@ for t in spec["samples"]:
     out["vel"].append(list(tr.vel(t)))
     out["acc"].append(list(tr.acc(t)))
     out["zmp"].append(list(tr.zmp(t, omega2)))
-out["seconds"] = time.perf_counter() - t0
+out["seconds"] = seconds
 json.dump(out, sys.stdout)
 """
 
@@ -123,6 +124,23 @@ def run_placo(supports, height: float, dt: float, margin: float, samples, g: flo
     return {k: np.array(v) if k != "seconds" else v for k, v in out.items()}
 
 
+def read_case(path: str | None, function, ap: argparse.ArgumentParser) -> dict:
+    """A --case file's arguments of ``function`` ({} without one); a file that cannot be read,
+    or names an argument ``function`` does not take, is the parser's one-line error."""
+    import inspect
+
+    if path is None:
+        return {}
+    try:
+        case = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        ap.error(f"--case {path}: {exc}")
+    known = set(inspect.signature(function).parameters)
+    if not isinstance(case, dict) or set(case) - known:
+        ap.error(f"--case {path}: expected a JSON object of some of {sorted(known)}")
+    return case
+
+
 def margins(zmp, time, supports):
     """The ZMP's distance inside the support polygon at each time [m]."""
     from biped_pin.robot.support import polygon_margin
@@ -138,14 +156,14 @@ def main(argv=None) -> int:
     from biped_pin.planners.lipm_mpc import ZMP_MARGIN, plan_lipm, preview_plan, resample
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "docs" / "figures"), help="where the figure goes")
+    ap.add_argument("--out", default="out", help="where the figure goes (default out; docs/figures holds the docs' own)")
     ap.add_argument("--repeat", type=int, default=5, help="timing repetitions (medians)")
     ap.add_argument("--case", help="a JSON file of talos_supports' arguments (robot, n_steps, length, ss, ds, "
                                    "first_ds) instead of the default case")
     ap.add_argument("--steps", action="store_true",
                     help="time the QP's sparse and dense forms and PlaCo at QP steps of 50, 20, 10 and 5 ms instead")
     args = ap.parse_args(argv)
-    case = json.loads(Path(args.case).read_text(encoding="utf-8")) if args.case else {}
+    case = read_case(args.case, talos_supports, ap)
     b, sup, h = talos_supports(**case)
     if args.case:
         print(f"case {args.case}: {case}")

@@ -12,9 +12,10 @@ both), its rectangle feet of the sole's length and width, its ZMP margin set to 
 expects (``trunk``, ``left_foot``, ``right_foot``). Ours plans the same supports (the last
 double support as long as the first) with :func:`biped_pin.planners.lipm_mpc.plan_lipm`.
 
-Printed per QP step: each one's time from the footsteps to the plan (medians of
-``repeat``, PlaCo on its own clock), the ratio, the CoM and ZMP differences, and each
-plan's smallest ZMP margin in our support polygons. PlaCo's ZMP reference in a double
+Printed per QP step: each one's time to its plan (medians of ``repeat``; PlaCo on its own
+clock from its footsteps, ``make_supports`` included; ours from the supports), the ratio,
+the CoM and ZMP differences, and each plan's smallest ZMP margin in our support polygons,
+sampled every 10 ms halfway between the supports' boundaries. PlaCo's ZMP reference in a double
 support is the middle of the feet, ours moves from one foot to the other, so the plans are
 not the same problem: the differences say by how much they disagree, not which is right.
 """
@@ -26,10 +27,9 @@ import json
 import platform
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
-from placo_compare import margins, placo_python
+from placo_compare import margins, placo_python, read_case
 
 WPG_SCRIPT = r"""
 import json, sys, time
@@ -107,13 +107,13 @@ def main(argv=None) -> int:
     ap.add_argument("--case", help="a JSON file of case_supports' arguments (robot, n_steps, length, ss, ds, first_ds)")
     ap.add_argument("--repeat", type=int, default=3, help="timing repetitions (medians)")
     args = ap.parse_args(argv)
-    case = json.loads(Path(args.case).read_text(encoding="utf-8")) if args.case else {}
+    case = read_case(args.case, case_supports, ap)
     b, footsteps, sup, h = case_supports(**case)
     P = b.support_polygon("right")
     foot = (float(np.ptp(P[:, 0])), float(np.min(np.abs(P[:, 1])) * 2))  # PlaCo's rectangle: inscribed [m]
     ss, ds, first = case.get("ss", 1.0), case.get("ds", 0.4), case.get("first_ds", 2.0)
     T = sup[-1].end
-    t = np.arange(0.0, T, 0.01)
+    t = np.arange(0.005, T, 0.01)  # between the supports' boundaries (whole 10 ms), never on one
     print(f"machine: {platform.machine()}, {platform.processor() or platform.platform()}")
     print(f"case: {b.name}, {case.get('n_steps', 4)} steps of {case.get('length', 0.2)} m, {ss} s single and {ds} s double "
           f"supports, {first} s first and last; CoM at {h:.3f} m; PlaCo's feet {foot[0]:.3f} x {foot[1]:.3f} m\n")

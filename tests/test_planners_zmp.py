@@ -79,9 +79,13 @@ def test_the_qp_keeps_the_zmp_in_every_support_and_obeys_the_lipm_exactly():
 def test_a_step_longer_than_the_support_allows_is_infeasible():
     """0.8 m steps at 0.3 s single supports with 50 ms double supports: the DCM cannot get
     from one sole to the next without the ZMP leaving them, and the planner says so."""
+    import warnings
+
     sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.8), 0.3, 0.05, SOLE)
-    with pytest.raises(InfeasiblePlan, match="0.825 m with 0.30 s single supports"):
-        plan_lipm(sup, 0.85)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the solver's own warning does not reach the user: the error says it
+        with pytest.raises(InfeasiblePlan, match="0.825 m with 0.30 s single supports"):
+            plan_lipm(sup, 0.85)
 
 
 def test_preview_control_follows_the_reference_but_nothing_bounds_its_zmp():

@@ -118,7 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
     feet.add_argument("--side-steps", type=side_step, metavar="M",
                       help="--steps side steps of M metres (negative: to the right), each moving both feet (2 x --steps "
                            "footsteps, 2 x --steps - 1 changes of support); floating bases, LIPM planners")
-    feet.add_argument("--to", metavar="X,Y,YAW", help="walk to this pose of the feet's midpoint [m, m, rad]")
+    feet.add_argument("--to", metavar="X,Y,YAW",
+                      help="walk to this pose of the feet's midpoint [m, m, rad], in the world frame of the standing "
+                           "robot (its origin at the right sole)")
     p.add_argument("--planner", choices=["thesis", "preview", "mpc"], default=None,
                    help="CoM planner: the thesis's pendulum (default under ct, pd, pdg, pid), ZMP preview control "
                         "(floating bases) or the ZMP-constrained LIPM QP (floating bases in both axes, the thesis "

@@ -119,8 +119,12 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
         m += row.size
     G = _csc(rows, cols, vals, (m, n))
     h = np.concatenate(sites) if sites else np.zeros(0)
-    z = solve_qp(P, q, G, h, Aeq, beq, solver="osqp", eps_abs=EPS, eps_rel=0.0, polishing=True,
-                 raise_error=False, max_iter=MAX_ITER, verbose=False)
+    import warnings
+
+    with warnings.catch_warnings():  # an infeasible plan is InfeasiblePlan below, not qpsolvers' warning
+        warnings.filterwarnings("ignore", message="OSQP exited with status", category=UserWarning)
+        z = solve_qp(P, q, G, h, Aeq, beq, solver="osqp", eps_abs=EPS, eps_rel=0.0, polishing=True,
+                     raise_error=False, max_iter=MAX_ITER, verbose=False)
     if z is None:
         raise infeasible(supports, margin, height)
     return integrate_jerk(t, x0, z[nx:nx + N], z[nx + N:], dt, height, g)
