@@ -24,8 +24,9 @@ so that no sole is asked for a load the floor does not give it.
 The law has the signature of :class:`~biped_pin.control.whole_body.ContactConsistentCT`
 (``torque(q, v, q_ref, v_ref, a_ref, sides)``), so a plant runs either; a plant that
 knows the walk's time sets ``clock`` (now, the phase's start and end [s]) before each
-call, which the step adjuster and the force ramps need (without it the footholds are the
-plan's and no force is ramped), and ``lifting``, the sole that leaves the floor at the end
+call, which the step adjuster, the wait for a late sole and the force ramps need (without
+it the footholds are the plan's, a planned sole is on the floor, no force is ramped), and
+``lifting``, the sole that leaves the floor at the end
 of the current double support (None: neither).
 """
 
@@ -158,7 +159,7 @@ class BalancedWholeBody:
             if self._touched[side] == np.inf:  # the plan has landed it: is it on the floor?
                 fid = self.qp.fid[side]
                 pin.updateFramePlacement(self.model, self.data, fid)
-                waited = 0.0 if now is None else now - self.clock[1]  # type: ignore[index]
+                waited = np.inf if now is None else now - self.clock[1]  # type: ignore[index]  # no clock: no wait
                 if self.data.oMf[fid].translation[2] > TOUCH_HEIGHT and waited < LATE_LIMIT:
                     late.append(side)
                     continue
