@@ -16,18 +16,19 @@ Each control tick, on the measured state (q, v):
 
 Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
 plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
-sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most :data:`LATE_LIMIT`); a sole that has just touched,
-and the sole that leaves at the end of a double support, carry a normal force the QP
-bounds by a ramp over :data:`FORCE_RAMP` (from zero after touchdown, to zero at lift-off),
-so that no sole is asked for a load the floor does not give it.
+sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most
+:data:`LATE_LIMIT`); a sole that has just touched, and the sole that leaves at the end of
+a double support, carry a normal force the QP bounds by a ramp over :data:`FORCE_RAMP`
+(from zero after touchdown, to zero at lift-off), so that no sole is asked for a load the
+floor does not give it.
 
 The law has the signature of :class:`~biped_pin.control.whole_body.ContactConsistentCT`
 (``torque(q, v, q_ref, v_ref, a_ref, sides)``), so a plant runs either; a plant that
 knows the walk's time sets ``clock`` (now, the phase's start and end [s]) before each
 call, which the step adjuster, the wait for a late sole and the force ramps need (without
 it the footholds are the plan's, a planned sole is on the floor, no force is ramped), and
-``lifting``, the sole that leaves the floor at the end
-of the current double support (None: neither).
+``lifting``, the sole that leaves the floor at the end of the current double support
+(None: neither).
 """
 
 from __future__ import annotations

@@ -89,10 +89,11 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
     for axis in range(2):
         base = axis * (3 * N + 3)
         row = base + 3 * k[:, None] + r3  # (N, 3)
-        rows += [row, row[1:, :, None] + 0 * r3, row, base + 3 * N + r3]
-        cols += [xi(axis, k + 1)[:, None] + r3, np.broadcast_to(xi(axis, k[1:])[:, None, None] + r3, (N - 1, 3, 3)),
-                 np.broadcast_to(ui(axis, k)[:, None], (N, 3)), xi(axis, np.array([N]))[0] + r3]
-        vals += [np.ones((N, 3)), np.broadcast_to(-A, (N - 1, 3, 3)), np.broadcast_to(-B[:, 0], (N, 3)), np.ones(3)]
+        # x_{k+1}; -A x_k (k > 0; r rows by column); -B u_k; the end's x_N
+        rows += [row, row[1:, :, None], row, base + 3 * N + r3]
+        cols += [xi(axis, k + 1)[:, None] + r3, xi(axis, k[1:])[:, None, None] + r3, ui(axis, k)[:, None],
+                 xi(axis, np.array([N]))[0] + r3]
+        vals += [np.ones(1), -A, -B[:, 0], np.ones(1)]
         beq[base:base + 3] = A @ x0[axis]
         beq[base + 3 * N:base + 3 * N + 3] = (end[axis], 0.0, 0.0)
     Aeq = _csc(rows, cols, vals, (beq.size, n))
