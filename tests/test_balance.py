@@ -121,6 +121,26 @@ def test_the_qp_s_answer_is_the_robot_s_inverse_dynamics_within_its_constraints(
         assert np.allclose(world, b.mass * (d.acom[0] - m.gravity.linear), atol=1e-6 * b.mass * 9.81)
 
 
+@pytest.mark.parametrize("sides", [("right", "left"), ("left",)])
+def test_the_momentum_task_damps_the_centroidal_angular_momentum(talos, sides):
+    """With the momentum task alone weighted (1e4: the others at 1e-6 or off, its residual is a rate per kg), the rate of the
+    centroidal angular momentum that Pinocchio computes from the QP's accelerations,
+    (A_g a + dA_g v) angular, is -kv_momentum times the momentum A_g v (the task asks it)."""
+    from biped_pin.control.task_qp import TaskWeights
+
+    b, rng = talos, np.random.default_rng(3)
+    m, d = b.model, b.model.createData()
+    w = TaskWeights(com=0.0, swing=0.0, base=0.0, posture=1e-6, momentum=1e4)
+    qp = WholeBodyQP(b, m, weights=w)
+    for _ in range(3):
+        q, v = standing_state(b, rng)
+        sol = qp.solve(q, v, np.zeros(3), None, np.zeros(3), np.zeros(m.nv - 6), sides)
+        assert not sol.unbounded
+        L = pin.computeCentroidalMomentum(m, d, q, v).angular.copy()  # [kg m^2/s]
+        rate = pin.computeCentroidalMomentumTimeVariation(m, d, q, v, sol.a).angular  # d.dhg [N m]
+        assert np.allclose(rate, -w.kv_momentum * L, atol=1e-3 * w.kv_momentum * np.abs(L).max()), (rate, L)
+
+
 def knees_limited(b, limit):
     effort = b.model.effortLimit[6:].copy()
     knees = [i for i in range(b.model.nv - 6) if "_4_" in b.model.names[2 + i]]

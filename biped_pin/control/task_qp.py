@@ -91,7 +91,7 @@ class TaskWeights:
     kp_posture: float = 100.0
     kv_posture: float = 20.0
     kv_contact: float = 20.0
-    kv_momentum: float = 10.0
+    kv_momentum: float = 2.0
 
 
 @dataclass
@@ -150,7 +150,8 @@ class WholeBodyQP:
         self.failures = 0  # ticks where the torque bounds could not be met
         self._rows: dict[tuple[str, ...], tuple[Array, Array]] = {}  # the soles' constraint rows per stance
 
-    def _sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
+    def sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
+        """(G, h) of the soles' cones and CoPs on x = (a, lambda) for the stance ``sides`` (cached)."""
         key = tuple(sides)
         if key not in self._rows:
             self._rows[key] = self._build_sole_rows(key)
@@ -218,9 +219,10 @@ class WholeBodyQP:
         Jb = pin.getJointJacobian(m, d, self.base_id, LWA)[3:]
         task(Jb, base_acc, w.base)  # a free flyer's angular acceleration has no drift term
         if w.momentum > 0:
-            Ag = pin.computeCentroidalMapTimeVariation(m, d, q, v)[3:] / self.mass
+            dAg = pin.computeCentroidalMapTimeVariation(m, d, q, v)  # returns dAg; d.Ag is the map itself
+            Ag = d.Ag[3:] / self.mass
             L = Ag @ v
-            task(Ag, -w.kv_momentum * L - d.dAg[3:] @ v / self.mass, w.momentum)
+            task(Ag, -w.kv_momentum * L - dAg[3:] @ v / self.mass, w.momentum)
         P[6:nv, 6:nv] += w.posture * np.eye(self.n_act)  # the posture task: its Jacobian selects the joints
         r[6:nv] -= w.posture * posture_acc
         P[:nv, :nv] += w.acceleration * np.eye(nv)
@@ -255,7 +257,7 @@ class WholeBodyQP:
                 G_rows.append(rows)
                 h_rows.append(sign * (bound_q[has] - ahead))
         if k:
-            Gs, hs = self._sole_rows(sides)
+            Gs, hs = self.sole_rows(sides)
             if fmax:  # f_z <= fmax, the normal force of the LOCAL wrench
                 rows = np.zeros((len(fmax), n))
                 for i, side in enumerate(fmax):
