@@ -66,3 +66,19 @@ set_target_properties(daqp_c PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILIT
 
 biped_pin_pinocchio_module(constrained src/constrained.cpp daqp_c)
 target_compile_definitions(constrained PRIVATE BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
+
+# The MuJoCo contact plant, on the `mujoco` wheel's C API (its headers and libmujoco, the
+# library `import mujoco` loads, found by its soname next to that package at run time).
+# Built only where the wheel is installed.
+execute_process(COMMAND "${Python_EXECUTABLE}" -c "import mujoco, os; print(os.path.dirname(mujoco.__file__))"
+                OUTPUT_VARIABLE MUJOCO_DIR OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE MUJOCO_RESULT ERROR_QUIET)
+file(GLOB MUJOCO_LIBRARY "${MUJOCO_DIR}/libmujoco.so.*")
+if(MUJOCO_RESULT EQUAL 0 AND MUJOCO_LIBRARY AND EXISTS "${MUJOCO_DIR}/include/mujoco/mujoco.h")
+  list(GET MUJOCO_LIBRARY 0 MUJOCO_LIBRARY)
+  biped_pin_pinocchio_module(contact3d src/contact3d.cpp daqp_c "${MUJOCO_LIBRARY}")
+  target_include_directories(contact3d PRIVATE "${MUJOCO_DIR}/include")
+  target_compile_definitions(contact3d PRIVATE BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
+  set_target_properties(contact3d PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
+else()
+  message(WARNING "no mujoco wheel with its C API in this environment: the compiled contact plant is not built")
+endif()

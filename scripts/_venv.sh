@@ -26,13 +26,14 @@ if [ "$(cat "$_install_stamp" 2>/dev/null)" != "$_install_key" ] || ! "$VENV/bin
   echo "$_install_key" >"$_install_stamp"
 fi
 
-# The compiled simulation loops (native/: C++ on the pin wheel's libpinocchio, and DAQP
-# from its sources on PyPI; about 3 minutes to build). They are built against the pin
-# installed above (no build isolation, so the two are the same), and rebuilt only when
-# their sources or that pin change. Without a C++ compiler the walks run the Python loop.
+# The compiled simulation loops (native/: C++ on the pin wheel's libpinocchio and the mujoco
+# wheel's libmujoco, and DAQP from its sources on PyPI; about 4 minutes to build). They are
+# built against the pin and mujoco installed above (no build isolation, so they are the
+# same), and rebuilt only when their sources or those versions change. Without a C++
+# compiler the walks run the Python loop.
 _native_stamp="$VENV/.biped-pin-native.stamp"
 _native_key="$(cat "$ROOT"/native/pyproject.toml "$ROOT"/native/CMakeLists.txt "$ROOT"/native/src/* \
-  "$ROOT"/native/biped_pin_native/* | sha256sum | cut -d' ' -f1) $("$VENV/bin/python" -c 'import pinocchio; print(pinocchio.__version__)')"
+  "$ROOT"/native/biped_pin_native/* | sha256sum | cut -d' ' -f1) $("$VENV/bin/python" -c 'import pinocchio, mujoco; print(pinocchio.__version__, mujoco.__version__)')"
 if [ "$(cat "$_native_stamp" 2>/dev/null)" != "$_native_key" ]; then
   if ! command -v c++ >/dev/null && [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     echo "installing g++ for the compiled simulation loop" >&2

@@ -100,6 +100,9 @@ class FloatingContactPlant:
         k_dcm: The law ``"wbc"``'s DCM gain [1/s] (:class:`~biped_pin.control.balance.BalancedWholeBody`;
             0: no balance feedback).
         solref, solimp: MuJoCo's contact parameters of the soles and the floor.
+        engine: ``"auto"``, ``"compiled"`` or ``"python"``: the law ``"wbc"`` in the compiled loop
+            (:mod:`biped_pin.sim.native_contact`, the default where it is installed) or the
+            Python reference; ``"ct"`` runs in Python.
     """
 
     bases = ("floating",)
@@ -109,7 +112,7 @@ class FloatingContactPlant:
     def __init__(self, friction: float = 1.0, settle: float = 0.5, kp: float = 400.0, kv: float = 40.0,
                  push: tuple[float, float, tuple[float, float, float]] | None = None, substeps: int = SUBSTEPS,
                  solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP,
-                 k_dcm: float = 3.0):
+                 k_dcm: float = 3.0, engine: str = "auto"):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
         self.friction, self.settle, self.kp, self.kv = float(friction), float(settle), kp, kv
@@ -121,6 +124,11 @@ class FloatingContactPlant:
         if isinstance(k_dcm, bool) or not isinstance(k_dcm, (int, float)) or not (math.isfinite(k_dcm) and k_dcm >= 0):
             raise InvalidParameter(f"k_dcm = {k_dcm!r} 1/s, expected a finite number >= 0")
         self.k_dcm = float(k_dcm)
+        from biped_pin.sim.native_contact import ENGINES
+
+        if engine not in ENGINES:
+            raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES} for the MuJoCo contact plant")
+        self.engine = engine
 
     def build(self, biped, dt: float):
         """The MuJoCo model and data of ``biped`` at control period ``dt`` [s]."""
@@ -212,12 +220,19 @@ class FloatingContactPlant:
         ctrl[smap.act] = np.clip(law.torque(q, v, *hold, ("right", "left")), -effort, effort)
         press_to_floor(model, data, 2, 2, ctrl)
         start = sole_wrenches(model, data, feet)  # the loaded start's wrenches
-        failure = self._stand(model, data, smap, law, hold, effort, watch, feet, base, dt)
-        if failure is not None:  # the log holds the start, the verdict when it failed
+        if self.resolve_engine(law_name) == "compiled":
+            k, failure, out = self._compiled(pm, model, data, law, times, plan, which, phases, phase_end, sides,
+                                             lifting, smap, feet, base, dt, progress, watch)
+            if failure is None or k > 0:
+                Q, V, A, Qr, tau, step, sole_f, sole_cop, zmp = out
+        else:
+            failure = self._stand(model, data, smap, law, hold, effort, watch, feet, base, dt)
+            k = -1 if failure is not None else 0
+        if failure is not None and k <= 0:  # failed while standing: the log holds the start, the verdict when
             Q[0], V[0], Qr[0], A[0], tau[0], step[0] = plan.q[0], zero, plan.q[0], np.nan, ctrl[smap.act], 0
             sole_f[0], sole_cop[0], zmp[0] = start
             times[0], k = -self.settle, 1
-        else:
+        elif k == 0:  # the Python loop
             k = n
             for j, t in enumerate(times):
                 i = plan.index(t)
@@ -248,6 +263,35 @@ class FloatingContactPlant:
                         sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
                         base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool),
                         failure=failure)
+
+    def resolve_engine(self, law: str) -> str:
+        """The loop that runs law ``law`` (``"wbc"`` or ``"ct"``): ``"compiled"`` or ``"python"``."""
+        from biped_pin.sim.native_contact import resolve
+
+        return resolve(self.engine, law)
+
+    def _compiled(self, pm, model, data, law, times: Array, plan, which, phases, phase_end, sides, lifting,
+                  smap: StateMap, feet, base: int, dt: float, progress: Progress, watch: Watch):
+        """The stand and walk in the compiled loop: (samples logged, failure, the log's arrays);
+        0 samples and a failure when it failed while standing.
+        """
+        import mujoco
+
+        from biped_pin.sim import native_contact
+        from biped_pin.sim.mujoco_watch import STANDING_FORCE
+
+        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
+        k, kind, tick, done, force, _, *out = native_contact.run(
+            pm, model, data, law, times, plan, which, np.array([ph.start for ph in phases]), np.array(phase_end),
+            sides, lifting, smap, feet, base, self.substeps, dt, int(round(self.settle / dt)), STANDING_FORCE * weight,
+            self.push, progress)
+        what = watch.check(data) or "a non-finite acceleration"
+        if kind == 1:
+            return 0, (-self.settle + tick * dt + done * dt / self.substeps, f"while standing before the walk: {what}"), out
+        if kind == 2:
+            trouble = standing_trouble(force, (0, 1), weight)
+            return 0, (-self.settle + (tick + 1) * dt, f"while standing before the walk: {trouble}"), out
+        return k, ((float(times[tick]) + done * dt / self.substeps, what) if kind == 3 else None), out
 
     def _stand(self, model, data, smap: StateMap, law, hold, effort: Array, watch: Watch, feet, base: int,
                dt: float) -> tuple[float, str] | None:

@@ -30,15 +30,12 @@
 #include <string>
 #include <vector>
 
-extern "C" {
-#include "api.h"
-}
-
 #include "arrays.hpp"
+#include "daqp_solve.hpp"
 
 namespace nb = nanobind;
-using Vec = Eigen::VectorXd;
-using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using biped_pin::Vec;
+using biped_pin::Mat;
 using biped_pin::In1;
 using biped_pin::In2;
 using InI = biped_pin::In<int, 1>;
@@ -52,31 +49,6 @@ constexpr int RIGHT = 1, LEFT = 2;  // plan_sides: bit 1 the right sole held, bi
 
 void check(bool ok, const std::string &what) {
   if (!ok) throw std::invalid_argument(what);
-}
-
-// One DAQP solve as qpsolvers' daqp_solve_qp sets it up: the rows of G x <= h first,
-// then the equalities A x = b (sense 5); lower bounds -1e30. True if DAQP found the optimum.
-bool daqp_solve(Mat H, Vec f, const Mat &G, const Vec &h, const Mat *A, const Vec *b, Vec &x) {
-  const int n = static_cast<int>(H.rows());
-  const int m_in = static_cast<int>(G.rows()), m_eq = A ? static_cast<int>(A->rows()) : 0, m = m_in + m_eq;
-  Mat C(m, n);
-  Vec upper(m), lower = Vec::Constant(m, -1e30);
-  std::vector<int> sense(m, 0);
-  C.topRows(m_in) = G;
-  upper.head(m_in) = h;
-  if (A) {
-    C.bottomRows(m_eq) = *A;
-    upper.tail(m_eq) = *b;
-    for (int i = m_in; i < m; ++i) sense[i] = 5;
-  }
-  Vec lam(m);
-  x.resize(n);
-  DAQPProblem qp = {n, m, 0, H.data(), f.data(), C.data(), upper.data(), lower.data(), sense.data(), nullptr, 0, 0};
-  DAQPSettings settings;
-  daqp_default_settings(&settings);
-  DAQPResult res = {x.data(), lam.data(), 0, 0, 0, 0, 0, 0, 0};
-  daqp_quadprog(&res, &qp, &settings);
-  return res.exitflag > 0;
 }
 
 struct Plan {
@@ -200,10 +172,10 @@ nb::tuple simulate_constrained(const std::string &archive, In1 times, In1 plan_t
     bool solved = false;
     if (qp_split && n_soles == 2) {
       const Mat W = w.asDiagonal();
-      solved = daqp_solve(W, Vec::Zero(nx), G, h, &Aw, &bw, x);
+      solved = biped_pin::daqp_solve(W, Vec::Zero(nx), G, h, &Aw, &bw, x);
       if (!solved) {  // no wrench inside the constraints realises a*: the closest that does
         const Mat P = Aw.transpose() * Aw + regularisation * Mat(w.asDiagonal());
-        solved = daqp_solve(P, -(Aw.transpose() * bw), G, h, nullptr, nullptr, x);
+        solved = biped_pin::daqp_solve(P, -(Aw.transpose() * bw), G, h, nullptr, nullptr, x);
         ++fallbacks;
       }
     }

@@ -1,0 +1,124 @@
+"""The MuJoCo contact plant (contact-3d) against MuJoCo's own stepping from Python.
+
+Run from the project folder: .venv/bin/python benchmarks/bench_contact.py [--steps N]
+
+For Talos's legs and G1 at their default gait (the whole-body QP with the DCM stabiliser,
+1 kHz control, four MuJoCo steps per control period), in one run, medians:
+
+- the walk end to end, ``walk(robot, N)``, with the compiled loop (the default) and with
+  the Python reference loop (``FloatingContactPlant(engine="python")``);
+- the plant's loop alone (its stand and walk on a plan made once), both ways;
+- the baseline: MuJoCo stepping the very model the plant builds over the same simulated
+  time (the stand and the walk) from Python, on the walk's own states: at each control
+  period the compiled walk's logged state is written into ``mjData``, a PD law in Python
+  on the joints is added to the torque the walk applied, then
+  ``mj_step(model, data, nstep=4)``. So MuJoCo solves the walk's own contacts tick by tick
+  (a joint PD alone does not keep a floating biped up: replayed open loop, with a PD round
+  the logged joints, both robots fall within about 2 s, and a fallen robot has other
+  contacts).
+
+Ratios are against the baseline, measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks._timing import median_time  # noqa: E402
+from biped_pin import load_robot, walk  # noqa: E402
+from biped_pin.gait.engine import plan  # noqa: E402
+from biped_pin.sim import native_contact  # noqa: E402
+from biped_pin.sim.contact_floating import FloatingContactPlant, StateMap  # noqa: E402
+
+DT = 1e-3  # [s] the control period
+KP, KV = 10.0, 0.1  # [N m/rad], [N m s/rad] the baseline's PD around the walk's own torques
+
+
+def mujoco_states(robot, run, smap: StateMap) -> tuple[np.ndarray, np.ndarray]:
+    """MuJoCo's (qpos, qvel) of every logged state of a walk ``run`` (a PlantRun)."""
+    import pinocchio as pin
+
+    qpos, qvel = np.zeros((run.q.shape[0], run.q.shape[1])), np.zeros(run.qd.shape)
+    for k, (q, v) in enumerate(zip(run.q, run.qd)):
+        smap.to_mujoco(q, qpos[k])
+        R = pin.Quaternion(q[6], *q[3:6]).normalized().matrix()
+        qvel[k, :3], qvel[k, 3:6] = R @ v[:3], v[3:6]
+        qvel[k, smap.mj_v] = v[smap.pin_v]
+    return qpos, qvel
+
+
+def mujoco_baseline(model, data, smap: StateMap, qpos, qvel, tau, stand: int, substeps: int) -> float:
+    """MuJoCo's own stepping from Python over the stand and the walk, on the walk's own
+    states: at each control period the logged state is written into ``data``, a PD law in
+    Python (:data:`KP`, :data:`KV`) on the joints towards the next logged state is added to
+    the logged torque, and ``mj_step(model, data, nstep=substeps)`` runs; so MuJoCo solves the
+    walk's own contacts, tick by tick. Returns the simulated time [s] (the timing is the caller's).
+    """
+    import mujoco
+
+    mq, mv, act = smap.mj_q, smap.mj_v, smap.act
+    order = np.concatenate([np.zeros(stand, dtype=int), np.arange(qpos.shape[0])])
+    for i, k in enumerate(order):
+        data.qpos[:], data.qvel[:] = qpos[k], qvel[k]
+        nxt = order[min(i + 1, order.size - 1)]
+        data.ctrl[act] = tau[k] + KP * (qpos[nxt, mq] - data.qpos[mq]) - KV * data.qvel[mv]
+        mujoco.mj_step(model, data, nstep=substeps)
+    return order.size * DT
+
+
+def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
+    """Print one robot's rows."""
+    robot = load_robot(name)
+    phases, _ = plan(robot, steps)
+    plant = FloatingContactPlant()
+    run = plant.run(robot, phases, "wbc", None, DT)
+    model, data = plant.build(robot, DT)
+    smap = StateMap(robot.model, model)
+    qpos, qvel = mujoco_states(robot, run, smap)
+    stand = int(round(plant.settle / DT))
+    out = [0.0]
+    base = median_time(lambda: out.__setitem__(0, mujoco_baseline(model, data, smap, qpos, qvel, run.tau, stand,
+                                                                  plant.substeps)), repeat)
+    simulated = out[0]
+    rows = []
+    if compiled:
+        rows.append(("walk end to end, compiled loop (default)",
+                     median_time(lambda: walk(robot, steps), repeat)))
+        rows.append(("the plant's loop alone, compiled",
+                     median_time(lambda: FloatingContactPlant(engine="compiled").run(robot, phases, "wbc", None,
+                                                                                      DT), repeat)))
+    rows.append(("walk end to end, Python loop",
+                 median_time(lambda: walk(robot, steps, plant=FloatingContactPlant(engine="python")), 1)))
+    rows.append(("the plant's loop alone, Python loop",
+                 median_time(lambda: FloatingContactPlant(engine="python").run(robot, phases, "wbc", None, DT), 1)))
+    rows.append(("MuJoCo from Python: PD in Python, mj_step x4 per period (baseline)", base))
+    print(f"\n{name}: {simulated:.2f} s simulated (stand and walk), {run.time.size} walk ticks")
+    for what, t in rows:
+        print(f"  {what:<70}: median {t * 1e3:8.1f} ms  ({t / simulated * 1e3:6.2f} ms per simulated s)"
+              f"  {t / base:6.2f}x the baseline")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=4, help="steps of each walk (default 4)")
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each compiled row (default 3)")
+    args = parser.parse_args()
+    import mujoco
+    import pinocchio as pin
+
+    compiled = native_contact.extension() is not None
+    print(f"machine: {platform.machine()} {platform.processor() or ''}, CPython {platform.python_version()}, "
+          f"pinocchio {pin.__version__}, mujoco {mujoco.__version__}, compiled contact plant "
+          f"{'yes' if compiled else 'no'}; {args.steps} steps, 1 kHz control, 4 MuJoCo steps per period")
+    for name in ("talos_legs", "g1"):
+        bench(name, args.steps, args.repeat, compiled)
+
+if __name__ == "__main__":
+    main()
