@@ -17,7 +17,8 @@ For Talos's legs and G1 at their default gait (the whole-body QP with the DCM st
   the logged joints, both robots fall within about 2 s, and a fallen robot has other
   contacts).
 
-Ratios are against the baseline, measured in the same run.
+The baseline and the compiled rows run interleaved, ``--repeat`` times each (medians); the
+Python rows once. Ratios are against the baseline, measured in the same run.
 """
 
 from __future__ import annotations
@@ -84,16 +85,21 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
     qpos, qvel = mujoco_states(robot, run, smap)
     stand = int(round(plant.settle / DT))
     out = [0.0]
-    base = median_time(lambda: out.__setitem__(0, mujoco_baseline(model, data, smap, qpos, qvel, run.tau, stand,
-                                                                  plant.substeps)), repeat)
+    timed = {"base": lambda: out.__setitem__(0, mujoco_baseline(model, data, smap, qpos, qvel, run.tau, stand,
+                                                                plant.substeps))}
+    if compiled:
+        timed["walk"] = lambda: walk(robot, steps)
+        timed["loop"] = lambda: FloatingContactPlant(engine="compiled").run(robot, phases, "wbc", None, DT)
+    samples: dict[str, list[float]] = {k: [] for k in timed}
+    for _ in range(repeat):  # interleaved, so that a slower spell of the machine hits every row alike
+        for key, fn in timed.items():
+            samples[key].append(median_time(fn, 1))
+    base = float(np.median(samples["base"]))
     simulated = out[0]
     rows = []
     if compiled:
-        rows.append(("walk end to end, compiled loop (default)",
-                     median_time(lambda: walk(robot, steps), repeat)))
-        rows.append(("the plant's loop alone, compiled",
-                     median_time(lambda: FloatingContactPlant(engine="compiled").run(robot, phases, "wbc", None,
-                                                                                      DT), repeat)))
+        rows.append(("walk end to end, compiled loop (default)", float(np.median(samples["walk"]))))
+        rows.append(("the plant's loop alone, compiled", float(np.median(samples["loop"]))))
     rows.append(("walk end to end, Python loop",
                  median_time(lambda: walk(robot, steps, plant=FloatingContactPlant(engine="python")), 1)))
     rows.append(("the plant's loop alone, Python loop",
@@ -108,7 +114,8 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=4, help="steps of each walk (default 4)")
-    parser.add_argument("--repeat", type=int, default=3, help="runs of each compiled row (default 3)")
+    parser.add_argument("--repeat", type=int, default=5,
+                        help="runs of the baseline and the compiled rows, interleaved (default 5)")
     args = parser.parse_args()
     import mujoco
     import pinocchio as pin

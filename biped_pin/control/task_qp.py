@@ -20,9 +20,10 @@ with the tasks t: the CoM's acceleration (the stabiliser's command,
 pose), the base's orientation, the centroidal angular momentum (damped: the swing leg's
 momentum is countered by the rest of the body where it can be) and the joint
 posture (PD on the plan). The actuated
-torques are the actuated rows, tau = M_a a + h_a - J_a^T lambda. Solved by DAQP
-(through qpsolvers): the problem is small (nv + 6 k unknowns) and dense, which is
-the case DAQP's dual active set is built for.
+torques are the actuated rows, tau = M_a a + h_a - J_a^T lambda. Solved by DAQP: the
+problem is small (nv + 6 k unknowns) and dense, which is the case DAQP's dual active set
+is built for; the speed and position limits, one joint each, are its simple bounds on a,
+and each torque's two limits one two-sided row.
 
 TSID (the Pinocchio team's task-space inverse dynamics) is the field's reference for
 this formulation. Its PyPI wheels 1.10 do not work with the ``pin`` 4.1 this product
@@ -57,6 +58,31 @@ SPEED_HORIZON = 0.05
 """[s] The joints' speeds are bounded over this horizon: |v + a T| <= 0.95 v_max, so that a
 joint slows down before it reaches its limit rather than at it."""
 LOCAL, LWA = pin.ReferenceFrame.LOCAL, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+NO_BOUND = 1e30
+"""DAQP's infinity: a bound of this magnitude does not bind."""
+
+
+def daqp_solve(P: Array, r: Array, bounds: tuple[Array, Array] | None, rows: list[Array], upper: list[Array],
+               lower: list[Array | None], A: Array, b: Array) -> Array | None:
+    """min x^T P x / 2 + r^T x with ``bounds`` (lo, hi) on the first len(lo) variables, each
+    block of ``rows`` between its ``lower`` (None: unbounded) and ``upper``, and A x = b;
+    None where DAQP finds no optimum. Solved by DAQP directly (its simple bounds and
+    two-sided rows, which qpsolvers' interface does not pass).
+    """
+    import daqp
+
+    C = np.vstack(rows + [A])
+    up = np.concatenate(upper + [b])
+    low = np.concatenate([np.full(len(u), -NO_BOUND) if lw is None else lw for u, lw in zip(upper, lower)]
+                         + [np.full(b.size, -NO_BOUND)])
+    sense = np.zeros(up.size, dtype=np.intc)
+    sense[up.size - b.size:] = 5  # equality rows, as qpsolvers sets them
+    if bounds is not None:
+        up, low = np.concatenate([bounds[1], up]), np.concatenate([bounds[0], low])
+        sense = np.concatenate([np.zeros(bounds[0].size, dtype=np.intc), sense])
+    x, _, exitflag, _ = daqp.solve(np.ascontiguousarray(P), np.ascontiguousarray(r), np.ascontiguousarray(C),
+                                   np.ascontiguousarray(up), np.ascontiguousarray(low), sense)
+    return np.asarray(x) if exitflag > 0 else None
 
 
 @dataclass(frozen=True)
@@ -181,8 +207,6 @@ class WholeBodyQP:
             sides: The stance soles.
             fmax: Upper bounds [N] on some stance soles' normal forces (a contact's ramp).
         """
-        from qpsolvers import solve_qp
-
         m, d, w = self.model, self.data, self.w
         nv, k = m.nv, len(sides)
         zero = np.zeros(nv)
@@ -195,9 +219,9 @@ class WholeBodyQP:
         Jc = [pin.getFrameJacobian(m, d, self.fid[s], LOCAL) for s in sides]
         drift_c = [pin.getFrameAcceleration(m, d, self.fid[s], LOCAL).vector for s in sides]
         vel_c = [pin.getFrameVelocity(m, d, self.fid[s], LOCAL).vector for s in sides]
-        pin.centerOfMass(m, d, q, v, zero)
-        com_drift = d.acom[0].copy()
-        Jcom = pin.jacobianCenterOfMass(m, d, q, False)
+        dAg = pin.computeCentroidalMapTimeVariation(m, d, q, v).copy()  # returns dA_g; d.Ag is A_g
+        Ag = d.Ag.copy()  # its linear rows are m J_com: m c'' = (A_g a + dA_g v) linear
+        Jcom, com_drift = Ag[:3] / self.mass, dAg[:3] @ v / self.mass
         n = nv + 6 * k
         P, r = np.zeros((n, n)), np.zeros(n)
 
@@ -219,10 +243,9 @@ class WholeBodyQP:
         Jb = pin.getJointJacobian(m, d, self.base_id, LWA)[3:]
         task(Jb, base_acc, w.base)  # a free flyer's angular acceleration has no drift term
         if w.momentum > 0:
-            dAg = pin.computeCentroidalMapTimeVariation(m, d, q, v)  # returns dAg; d.Ag is the map itself
-            Ag = d.Ag[3:] / self.mass
-            L = Ag @ v
-            task(Ag, -w.kv_momentum * L - dAg[3:] @ v / self.mass, w.momentum)
+            Ag_ang = Ag[3:] / self.mass
+            L = Ag_ang @ v
+            task(Ag_ang, -w.kv_momentum * L - dAg[3:] @ v / self.mass, w.momentum)
         P[6:nv, 6:nv] += w.posture * np.eye(self.n_act)  # the posture task: its Jacobian selects the joints
         r[6:nv] -= w.posture * posture_acc
         P[:nv, :nv] += w.acceleration * np.eye(nv)
@@ -236,41 +259,40 @@ class WholeBodyQP:
             A_eq.append(np.hstack([Jc[i], np.zeros((6, 6 * k))]))
             b_eq.append(-drift_c[i] - w.kv_contact * vel_c[i])
         A, b = np.vstack(A_eq), np.concatenate(b_eq)
-        # Inequalities: the soles' cones and CoPs, then the torque bounds.
-        T = np.hstack([M[6:], -JcT[6:]])
-        bound = TORQUE_HEADROOM * self.effort
-        G_rows, h_rows = [np.vstack([T, -T])], [np.concatenate([bound - h[6:], bound + h[6:]])]
+        # Inequalities in DAQP's layout: the joints' speed and position limits as simple bounds
+        # on a, then the soles' cones and CoPs (and the ramps' f_z bounds), then each torque
+        # between its two bounds; then the equalities.
+        lo, hi = np.full(n, -NO_BOUND), np.full(n, NO_BOUND)
         limited = np.isfinite(self.speed)
-        if limited.any():
-            rows = np.zeros((int(limited.sum()), n))
-            rows[np.arange(rows.shape[0]), 6 + np.nonzero(limited)[0]] = SPEED_HORIZON
-            top = TORQUE_HEADROOM * self.speed[limited]
-            G_rows += [rows, -rows]
-            h_rows += [top - v[6:][limited], top + v[6:][limited]]
+        top = TORQUE_HEADROOM * self.speed[limited]  # |v + a T| <= top
+        hi[6:nv][limited] = (top - v[6:][limited]) / SPEED_HORIZON
+        lo[6:nv][limited] = (-top - v[6:][limited]) / SPEED_HORIZON
         T2 = 0.5 * SPEED_HORIZON**2
-        for sign, bound_q in ((1.0, self.position[1]), (-1.0, self.position[0])):
-            has = np.isfinite(bound_q)
+        for bound_q, side in ((self.position[1], hi), (self.position[0], lo)):
+            has = np.isfinite(bound_q)  # only where each joint is one revolute coordinate
             if has.any():
-                rows = np.zeros((int(has.sum()), n))
-                rows[np.arange(rows.shape[0]), 6 + np.nonzero(has)[0]] = sign * T2
                 ahead = q[7:][has] + SPEED_HORIZON * v[6:][has]  # where the joint goes at its speed [rad]
-                G_rows.append(rows)
-                h_rows.append(sign * (bound_q[has] - ahead))
+                pick = np.minimum if side is hi else np.maximum
+                side[6:nv][has] = pick(side[6:nv][has], (bound_q[has] - ahead) / T2)
+        rows, upper = [], []
         if k:
             Gs, hs = self.sole_rows(sides)
             if fmax:  # f_z <= fmax, the normal force of the LOCAL wrench
-                rows = np.zeros((len(fmax), n))
-                for i, side in enumerate(fmax):
-                    rows[i, nv + 6 * list(sides).index(side) + 2] = 1.0
-                Gs, hs = np.vstack([Gs, rows]), np.concatenate([hs, list(fmax.values())])
-            G_rows.insert(0, Gs)
-            h_rows.insert(0, hs)
-        x = solve_qp(P, r, np.vstack(G_rows), np.concatenate(h_rows), A, b, solver="daqp")
+                ramp = np.zeros((len(fmax), n))
+                for i, side_name in enumerate(fmax):
+                    ramp[i, nv + 6 * list(sides).index(side_name) + 2] = 1.0
+                Gs, hs = np.vstack([Gs, ramp]), np.concatenate([hs, list(fmax.values())])
+            rows, upper = [Gs], [hs]
+        T = np.hstack([M[6:], -JcT[6:]])
+        bound = TORQUE_HEADROOM * self.effort
+        x = None
+        if np.all(lo[:nv] <= hi[:nv]):  # else no acceleration meets the joints' limits
+            x = daqp_solve(P, r, (lo[:nv], hi[:nv]), rows + [T], upper + [bound - h[6:]],
+                           [None] * len(rows) + [-bound - h[6:]], A, b)
         unbounded = x is None
         if x is None:  # the limits cannot all be met: the cones and CoPs kept, the torques clipped after
             self.failures += 1
-            cones = (G_rows[0], h_rows[0]) if k else (None, None)
-            x = solve_qp(P, r, cones[0], cones[1], A, b, solver="daqp")
+            x = daqp_solve(P, r, None, rows, upper, [None] * len(rows), A, b)
         if x is None:  # nor the cones: the equalities and the tasks by least squares
             x = np.linalg.lstsq(np.vstack([A, P]), np.concatenate([b, -r]), rcond=None)[0]
         a, lam = x[:nv], x[nv:]
@@ -278,4 +300,4 @@ class WholeBodyQP:
         return Solution(tau, a, lam, tuple(sides), unbounded)
 
 
-__all__ = ["COP_MARGIN", "SPEED_HORIZON", "TORQUE_HEADROOM", "Solution", "TaskWeights", "WholeBodyQP"]
+__all__ = ["COP_MARGIN", "NO_BOUND", "SPEED_HORIZON", "TORQUE_HEADROOM", "Solution", "TaskWeights", "WholeBodyQP"]

@@ -79,7 +79,7 @@ def law_parameters(law) -> dict:
     p: dict[str, object] = {k: float(v) for k, v in asdict(law.w).items()}
     p.update(fid_right=int(qp.fid["right"]), fid_left=int(qp.fid["left"]), mass=qp.mass, weight=float(law.weight),
              effort=f(qp.effort), speed=f(qp.speed), pos_lo=f(qp.position[0]), pos_hi=f(qp.position[1]),
-             headroom=task_qp.TORQUE_HEADROOM, speed_horizon=task_qp.SPEED_HORIZON,
+             headroom=task_qp.TORQUE_HEADROOM, speed_horizon=task_qp.SPEED_HORIZON, no_bound=task_qp.NO_BOUND,
              force_w1=f(regularisation_weights(0, 1)), force_w2=f(regularisation_weights(0, 2)),
              omega=st.omega, k_dcm=st.k_dcm, kp_z=st.kp_z, kv_z=st.kv_z, adjust=adj is not None,
              room=f(adj.room if adj else np.zeros(2)), reach=f(adj.reach if adj else np.zeros(2)),

@@ -59,7 +59,7 @@ biped_pin::WbcParams params(const nb::dict &d) {
   p.fid[0] = nb::cast<int>(d["fid_right"]), p.fid[1] = nb::cast<int>(d["fid_left"]);
   p.mass = num(d, "mass"), p.weight = num(d, "weight");
   p.effort = vec(d, "effort"), p.speed = vec(d, "speed"), p.pos_lo = vec(d, "pos_lo"), p.pos_hi = vec(d, "pos_hi");
-  p.headroom = num(d, "headroom"), p.speed_horizon = num(d, "speed_horizon");
+  p.headroom = num(d, "headroom"), p.speed_horizon = num(d, "speed_horizon"), p.no_bound = num(d, "no_bound");
   const char *G[3] = {"G_right", "G_left", "G_both"}, *h[3] = {"h_right", "h_left", "h_both"};
   for (int i = 0; i < 3; ++i) p.sole_G[i] = mat(d, G[i]), p.sole_h[i] = vec(d, h[i]);
   p.force_w[0] = vec(d, "force_w1"), p.force_w[1] = vec(d, "force_w2");

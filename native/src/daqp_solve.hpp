@@ -40,4 +40,20 @@ inline bool daqp_solve(Mat H, Vec f, const Mat &G, const Vec &h, const Mat *A, c
   return res.exitflag > 0;
 }
 
+// DAQP on its own layout: `ms` simple bounds on the first ms variables (the first ms entries
+// of upper, lower and sense), then the rows of C between lower and upper (sense 5: an
+// equality at upper). True if DAQP found the optimum (x then holds it).
+inline bool daqp_general(Mat H, Vec f, int ms, const Mat &C, Vec upper, Vec lower, std::vector<int> sense, Vec &x) {
+  const int n = static_cast<int>(H.rows()), m = static_cast<int>(upper.size());
+  Vec lam(m);
+  x.resize(n);
+  DAQPProblem qp = {n, m, ms, H.data(), f.data(), const_cast<double *>(C.data()), upper.data(), lower.data(),
+                    sense.data(), nullptr, 0, 0};
+  DAQPSettings settings;
+  daqp_default_settings(&settings);
+  DAQPResult res = {x.data(), lam.data(), 0, 0, 0, 0, 0, 0, 0};
+  daqp_quadprog(&res, &qp, &settings);
+  return res.exitflag > 0;
+}
+
 }  // namespace biped_pin

@@ -39,7 +39,7 @@ struct WbcParams {
   double mass, weight;      // [kg], [N]
   Vec effort, speed;        // [N m], [rad/s] (inf: no limit), actuated joints
   Vec pos_lo, pos_hi;       // [rad] (-inf / inf: no limit)
-  double headroom, speed_horizon;
+  double headroom, speed_horizon, no_bound;
   Mat sole_G[3];            // the soles' cone and CoP rows on x = (a, lambda) for masks 1, 2, 3
   Vec sole_h[3];
   Vec force_w[2];           // the wrench regularisation's weights for one and two soles
@@ -92,9 +92,10 @@ inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcPara
     drift_c.push_back(pinocchio::getFrameAcceleration(m, d, p.fid[s], LOCAL).toVector());
     vel_c.push_back(pinocchio::getFrameVelocity(m, d, p.fid[s], LOCAL).toVector());
   }
-  pinocchio::centerOfMass(m, d, q, v, zero);
-  const Eigen::Vector3d com_drift = d.acom[0];
-  const Mat Jcom = pinocchio::jacobianCenterOfMass(m, d, q, false);
+  const Mat dAg = pinocchio::computeCentroidalMapTimeVariation(m, d, q, v);  // returns dA_g; d.Ag is A_g
+  const Mat Ag = d.Ag;  // its linear rows are m J_com: m c'' = (A_g a + dA_g v) linear
+  const Mat Jcom = Ag.topRows(3) / p.mass;
+  const Vec com_drift = dAg.topRows(3) * v / p.mass;
   Mat P = Mat::Zero(n, n);
   Vec r = Vec::Zero(n);
   auto task = [&](const Mat &J, const Vec &target, double weight) {
@@ -126,10 +127,9 @@ inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcPara
   }
   task(Mat(Jb6.bottomRows(3)), Vec(base_acc), p.w_base);  // a free flyer's angular acceleration has no drift
   if (p.w_momentum > 0) {
-    const Mat dAg = pinocchio::computeCentroidalMapTimeVariation(m, d, q, v);
-    const Mat Ag = Mat(d.Ag).bottomRows(3) / p.mass;
-    const Vec L = Ag * v;
-    task(Ag, Vec(-p.kv_momentum * L - dAg.bottomRows(3) * v / p.mass), p.w_momentum);
+    const Mat Ag_ang = Ag.bottomRows(3) / p.mass;
+    const Vec L = Ag_ang * v;
+    task(Ag_ang, Vec(-p.kv_momentum * L - dAg.bottomRows(3) * v / p.mass), p.w_momentum);
   }
   P.block(6, 6, n_act, n_act).diagonal().array() += p.w_posture;
   r.segment(6, n_act) -= p.w_posture * posture_acc;
@@ -147,88 +147,65 @@ inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcPara
     A.block(6 + 6 * i, 0, 6, nv) = Jc[i];
     b.segment(6 + 6 * i, 6) = -drift_c[i] - p.kv_contact * vel_c[i];
   }
-  // Inequalities: the soles' cones and CoPs (and the ramps' f_z bounds), the torques,
-  // the speeds, the positions.
-  std::vector<Mat> Gr;
-  std::vector<Vec> hr;
-  if (k) {
-    Mat Gs = p.sole_G[sides - 1];
-    Vec hs = p.sole_h[sides - 1];
-    if (!fmax.empty()) {
-      const long r0 = Gs.rows();
-      Gs.conservativeResize(r0 + static_cast<long>(fmax.size()), Eigen::NoChange);
-      hs.conservativeResize(r0 + static_cast<long>(fmax.size()));
-      Gs.bottomRows(fmax.size()).setZero();
-      for (size_t i = 0; i < fmax.size(); ++i) {
-        const long at = std::find(order.begin(), order.end(), fmax[i].first) - order.begin();
-        Gs(r0 + i, nv + 6 * at + 2) = 1.0;
-        hs[r0 + i] = fmax[i].second;
-      }
-    }
-    Gr.push_back(Gs);
-    hr.push_back(hs);
-  }
-  Mat T(n_act, n);
-  T.leftCols(nv) = M.bottomRows(n_act);
-  T.rightCols(6 * k) = -JcT.bottomRows(n_act);
-  const Vec bound = p.headroom * p.effort;
-  Mat TT(2 * n_act, n);
-  TT << T, -T;
-  Vec tb(2 * n_act);
-  tb << bound - h.tail(n_act), bound + h.tail(n_act);
-  Gr.push_back(TT);
-  hr.push_back(tb);
-  std::vector<long> limited;
+  // Inequalities in DAQP's layout: the joints' speed and position limits as simple bounds on
+  // a, then the soles' cones and CoPs (and the ramps' f_z bounds), then each torque between
+  // its two bounds; then the equalities.
+  const double NB = p.no_bound;
+  Vec lo = Vec::Constant(nv, -NB), hi = Vec::Constant(nv, NB);
   for (long j = 0; j < n_act; ++j)
-    if (std::isfinite(p.speed[j])) limited.push_back(j);
-  if (!limited.empty()) {
-    const long L = static_cast<long>(limited.size());
-    Mat rows = Mat::Zero(L, n);
-    Vec top(L), vj(L);
-    for (long i = 0; i < L; ++i) {
-      rows(i, 6 + limited[i]) = p.speed_horizon;
-      top[i] = p.headroom * p.speed[limited[i]];
-      vj[i] = v[6 + limited[i]];
+    if (std::isfinite(p.speed[j])) {  // |v + a T| <= top
+      const double top = p.headroom * p.speed[j];
+      hi[6 + j] = (top - v[6 + j]) / p.speed_horizon;
+      lo[6 + j] = (-top - v[6 + j]) / p.speed_horizon;
     }
-    Gr.push_back(rows);
-    hr.push_back(top - vj);
-    Gr.push_back(-rows);
-    hr.push_back(top + vj);
-  }
   const double T2 = 0.5 * p.speed_horizon * p.speed_horizon;
-  for (int pass = 0; pass < 2; ++pass) {
-    const double sign = pass == 0 ? 1.0 : -1.0;
-    const Vec &bq = pass == 0 ? p.pos_hi : p.pos_lo;
-    std::vector<long> has;
-    for (long j = 0; j < n_act; ++j)
-      if (std::isfinite(bq[j])) has.push_back(j);
-    if (has.empty()) continue;
-    const long H = static_cast<long>(has.size());
-    Mat rows = Mat::Zero(H, n);
-    Vec hb(H);
-    for (long i = 0; i < H; ++i) {
-      rows(i, 6 + has[i]) = sign * T2;
-      const double ahead = q[7 + has[i]] + p.speed_horizon * v[6 + has[i]];  // where the joint goes [rad]
-      hb[i] = sign * (bq[has[i]] - ahead);
+  for (long j = 0; j < n_act; ++j) {
+    const double ahead = q[7 + j] + p.speed_horizon * v[6 + j];  // where the joint goes at its speed [rad]
+    if (std::isfinite(p.pos_hi[j])) hi[6 + j] = std::min(hi[6 + j], (p.pos_hi[j] - ahead) / T2);
+    if (std::isfinite(p.pos_lo[j])) lo[6 + j] = std::max(lo[6 + j], (p.pos_lo[j] - ahead) / T2);
+  }
+  const long n_sole = k ? p.sole_G[sides - 1].rows() + static_cast<long>(fmax.size()) : 0;
+  const long n_eq = A.rows(), n_rows = n_sole + n_act + n_eq;
+  Mat C = Mat::Zero(n_rows, n);
+  Vec upper(n_rows), lower = Vec::Constant(n_rows, -NB);
+  std::vector<int> sense(n_rows, 0);
+  if (k) {
+    const long r0 = p.sole_G[sides - 1].rows();
+    C.topRows(r0) = p.sole_G[sides - 1];
+    upper.head(r0) = p.sole_h[sides - 1];
+    for (size_t i = 0; i < fmax.size(); ++i) {  // f_z <= fmax, the normal force of the LOCAL wrench
+      const long at = std::find(order.begin(), order.end(), fmax[i].first) - order.begin();
+      C(r0 + i, nv + 6 * at + 2) = 1.0;
+      upper[r0 + i] = fmax[i].second;
     }
-    Gr.push_back(rows);
-    hr.push_back(hb);
   }
-  long total = 0;
-  for (const auto &g : Gr) total += g.rows();
-  Mat G(total, n);
-  Vec hg(total);
-  for (size_t i = 0, row = 0; i < Gr.size(); row += Gr[i].rows(), ++i) {
-    G.middleRows(row, Gr[i].rows()) = Gr[i];
-    hg.segment(row, Gr[i].rows()) = hr[i];
-  }
+  C.block(n_sole, 0, n_act, nv) = M.bottomRows(n_act);
+  C.block(n_sole, nv, n_act, 6 * k) = -JcT.bottomRows(n_act);
+  const Vec bound = p.headroom * p.effort;
+  upper.segment(n_sole, n_act) = bound - h.tail(n_act);
+  lower.segment(n_sole, n_act) = -bound - h.tail(n_act);
+  C.bottomRows(n_eq) = A;
+  upper.tail(n_eq) = b;
+  for (long i = n_sole + n_act; i < n_rows; ++i) sense[i] = 5;  // equality rows, as qpsolvers sets them
   Vec x;
-  if (!daqp_solve(P, r, G, hg, &A, &b, x)) {  // the limits cannot all be met: the cones kept, torques clipped
+  bool ok = false;
+  if ((lo.array() <= hi.array()).all()) {  // else no acceleration meets the joints' limits
+    Vec up_all(nv + n_rows), low_all(nv + n_rows);
+    up_all << hi, upper;
+    low_all << lo, lower;
+    std::vector<int> sense_all(nv, 0);
+    sense_all.insert(sense_all.end(), sense.begin(), sense.end());
+    ok = daqp_general(P, r, static_cast<int>(nv), C, up_all, low_all, sense_all, x);
+  }
+  if (!ok) {  // the limits cannot all be met: the cones and CoPs kept, the torques clipped after
     ++failures;
-    const Mat none(0, n);
-    const Vec nothing(0);
-    const bool ok = k ? daqp_solve(P, r, Gr[0], hr[0], &A, &b, x) : daqp_solve(P, r, none, nothing, &A, &b, x);
-    if (!ok) {  // nor the cones: the equalities and the tasks by least squares
+    Mat C2(n_sole + n_eq, n);
+    C2 << C.topRows(n_sole), A;
+    Vec up2(n_sole + n_eq), low2 = Vec::Constant(n_sole + n_eq, -NB);
+    up2 << upper.head(n_sole), b;
+    std::vector<int> sense2(n_sole + n_eq, 0);
+    for (long i = n_sole; i < n_sole + n_eq; ++i) sense2[i] = 5;
+    if (!daqp_general(P, r, 0, C2, up2, low2, sense2, x)) {  // nor the cones: the equalities and tasks by least squares
       Mat AP(A.rows() + n, n);
       AP << A, P;
       Vec br(A.rows() + n);
