@@ -4,7 +4,8 @@
 
 For Talos's legs and G1, 8 steps at each robot's wbc gait (default_gait(robot, "wbc")):
 the walk (its pace, ZMP margin, largest torque and speed against their limits, wall
-time) under wbc and, at the same gait and planner, under computed torque; a lateral
+time) under wbc, under wbc without its balance feedback (k_dcm = 0, unpushed) and, at the
+same gait and planner, under computed torque; a lateral
 push of 0.1 s mid single support that changes the CoM's velocity by 0.2 m/s, towards
 the swing foot's side and towards the stance foot's outside, with k_dcm = 3 and 0; and
 (without --quick) the largest such push by bisection to 2 N. Prints Markdown tables and
@@ -62,13 +63,14 @@ def main() -> None:
     for name in MID_SS:
         b = load_robot(name)
         g = default_gait(b, "wbc")
-        for law in ("wbc", "ct"):
+        for law, k_dcm in (("wbc", None), ("wbc", 0.0), ("ct", None)):
             t0 = time.perf_counter()
-            log = walk(b, 8, g, controller=law, plant="contact-3d", planner="mpc")
+            log = walk(b, 8, g, controller=law, plant="contact-3d", planner="mpc", k_dcm=k_dcm)
             took = time.perf_counter() - t0
             tau = np.max(np.abs(log.tau) / b.model.effortLimit[6:]) if len(log.time) else float("nan")
             speed = np.max(np.abs(log.qd[:, 6:]) / b.model.velocityLimit[6:])
-            print(f"| {name} | {law} | {log.verdict_line()} | {pace(log)} | {log.zmp_margin.min() * 1e3:.1f} | "
+            label = law if k_dcm is None else f"{law}, k_dcm = 0"
+            print(f"| {name} | {label} | {log.verdict_line()} | {pace(log)} | {log.zmp_margin.min() * 1e3:.1f} | "
                   f"{tau:.3f} | {speed:.3f} | {took:.1f} | {ds_cop_past_margin(log, b)} |", flush=True)
     print("\n| robot | push (0.2 m/s, 0.1 s) | at [s] | k_dcm = 3 | k_dcm = 0 |")
     print("|---|---|---|---|---|")

@@ -11,14 +11,15 @@ For Talos's legs and G1 at their default gait (the whole-body QP with the DCM st
 - the baseline: MuJoCo stepping the very model the plant builds over the same simulated
   time (the stand and the walk) from Python, on the walk's own states: at each control
   period the compiled walk's logged state is written into ``mjData``, a PD law in Python
-  on the joints is added to the torque the walk applied, then
-  ``mj_step(model, data, nstep=4)``. So MuJoCo solves the walk's own contacts tick by tick
-  (a joint PD alone does not keep a floating biped up: replayed open loop, with a PD round
-  the logged joints, both robots fall within about 2 s, and a fallen robot has other
-  contacts).
+  on the joints is added to the torque the walk applied (issue 25's baseline has a PD law
+  in Python), then ``mj_step(model, data, nstep=4)``; and the same without the PD ("bare":
+  MuJoCo's stepping and the state's writing alone). Writing the walk's states makes MuJoCo
+  solve the walk's own contacts tick by tick (no law in Python keeps a floating biped up by
+  joint PD: replayed open loop with a PD round the logged joints, both robots fall within
+  about 2 s, and a fallen robot has other contacts).
 
 The baseline and the compiled rows run interleaved, ``--repeat`` times each (medians); the
-Python rows once. Ratios are against the baseline, measured in the same run.
+Python rows once. Ratios are against both baselines, measured in the same run.
 """
 
 from __future__ import annotations
@@ -55,11 +56,12 @@ def mujoco_states(robot, run, smap: StateMap) -> tuple[np.ndarray, np.ndarray]:
     return qpos, qvel
 
 
-def mujoco_baseline(model, data, smap: StateMap, qpos, qvel, tau, stand: int, substeps: int) -> float:
+def mujoco_baseline(model, data, smap: StateMap, qpos, qvel, tau, stand: int, substeps: int, pd: bool) -> float:
     """MuJoCo's own stepping from Python over the stand and the walk, on the walk's own
-    states: at each control period the logged state is written into ``data``, a PD law in
-    Python (:data:`KP`, :data:`KV`) on the joints towards the next logged state is added to
-    the logged torque, and ``mj_step(model, data, nstep=substeps)`` runs; so MuJoCo solves the
+    states: at each control period the logged state is written into ``data``, the logged
+    torque applied (with ``pd``, plus a PD law in Python, :data:`KP`, :data:`KV`, on the
+    joints towards the next logged state: the cost of a law computed in Python; the state
+    written next period makes its effect moot), and ``mj_step(model, data, nstep=substeps)`` runs; so MuJoCo solves the
     walk's own contacts, tick by tick. Returns the simulated time [s] (the timing is the caller's).
     """
     import mujoco
@@ -69,7 +71,10 @@ def mujoco_baseline(model, data, smap: StateMap, qpos, qvel, tau, stand: int, su
     for i, k in enumerate(order):
         data.qpos[:], data.qvel[:] = qpos[k], qvel[k]
         nxt = order[min(i + 1, order.size - 1)]
-        data.ctrl[act] = tau[k] + KP * (qpos[nxt, mq] - data.qpos[mq]) - KV * data.qvel[mv]
+        if pd:
+            data.ctrl[act] = tau[k] + KP * (qpos[nxt, mq] - data.qpos[mq]) - KV * data.qvel[mv]
+        else:
+            data.ctrl[act] = tau[k]
         mujoco.mj_step(model, data, nstep=substeps)
     return order.size * DT
 
@@ -86,7 +91,8 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
     stand = int(round(plant.settle / DT))
     out = [0.0]
     timed = {"base": lambda: out.__setitem__(0, mujoco_baseline(model, data, smap, qpos, qvel, run.tau, stand,
-                                                                plant.substeps))}
+                                                                plant.substeps, True)),
+             "bare": lambda: mujoco_baseline(model, data, smap, qpos, qvel, run.tau, stand, plant.substeps, False)}
     if compiled:
         timed["walk"] = lambda: walk(robot, steps)
         timed["loop"] = lambda: FloatingContactPlant(engine="compiled").run(robot, phases, "wbc", None, DT)
@@ -94,7 +100,7 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
     for _ in range(repeat):  # interleaved, so that a slower spell of the machine hits every row alike
         for key, fn in timed.items():
             samples[key].append(median_time(fn, 1))
-    base = float(np.median(samples["base"]))
+    base, bare = float(np.median(samples["base"])), float(np.median(samples["bare"]))
     simulated = out[0]
     rows = []
     if compiled:
@@ -105,10 +111,11 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
     rows.append(("the plant's loop alone, Python loop",
                  median_time(lambda: FloatingContactPlant(engine="python").run(robot, phases, "wbc", None, DT), 1)))
     rows.append(("MuJoCo from Python: PD in Python, mj_step x4 per period (baseline)", base))
+    rows.append(("MuJoCo from Python: the walk's torque only, mj_step x4 (bare)", bare))
     print(f"\n{name}: {simulated:.2f} s simulated (stand and walk), {run.time.size} walk ticks")
     for what, t in rows:
         print(f"  {what:<70}: median {t * 1e3:8.1f} ms  ({t / simulated * 1e3:6.2f} ms per simulated s)"
-              f"  {t / base:6.2f}x the baseline")
+              f"  {t / base:6.2f}x the baseline, {t / bare:6.2f}x bare")
 
 
 def main() -> None:

@@ -228,7 +228,8 @@ PUSHES = {("talos_legs", "to the left, on the right sole"): (2.35, 1.0),
 @pytest.mark.parametrize("case", list(PUSHES), ids=lambda c: f"{c[0]}, {c[1]}")
 def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_feedback(case):
     """With the DCM feedback (the ZMP and the landing of the swing sole) the walk goes on;
-    with k_dcm = 0 (no balance feedback) the same push ends it."""
+    with k_dcm = 0 (no balance feedback) the same push ends it, well before that walk
+    ends unpushed."""
     b = load_robot(case[0])
     start, sign = PUSHES[case]
     fy = sign * 0.2 * b.mass / 0.1  # [N]
@@ -236,9 +237,22 @@ def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_
     kept = walk(b, 8, controller="wbc", push=push)
     assert kept.verdict == "walks", kept.verdict_line()
     assert kept.covered()[0] == 8
+    # Without the feedback an 8-step walk fails unpushed too (docs/control.md): the push must
+    # end it earlier than that, and within 1.2 s of the push.
     lost = walk(b, 8, controller="wbc", push=push, k_dcm=0.0)
     assert lost.verdict != "walks"
-    assert lost.verdict_time > start
+    alone = unpushed_without_feedback(case[0])
+    alone_end = math.inf if alone.verdict == "walks" else alone.verdict_time
+    assert start < lost.verdict_time < min(start + 1.2, alone_end - 0.5)
+
+
+_UNPUSHED: dict = {}
+
+
+def unpushed_without_feedback(name):
+    if name not in _UNPUSHED:
+        _UNPUSHED[name] = walk(load_robot(name), 8, controller="wbc", k_dcm=0.0)
+    return _UNPUSHED[name]
 
 
 def test_the_landing_is_where_the_pendulum_s_dcm_will_be_with_the_cop_at_its_limit():

@@ -3,7 +3,7 @@ Python loop it reproduces (FloatingContactPlant(engine="python"), the law
 biped_pin.control.balance.BalancedWholeBody).
 
 Both loops perform the same operations on the same MuJoCo model; they differ by the
-rounding of Eigen against numpy's BLAS in the law (measured: 1e-12 m or rad in the
+rounding of Eigen against numpy's BLAS in the law (measured: 5e-12 m or rad in the
 states over 8 steps of either robot), so the states are compared to 1e-9 and the
 torques, forces and ZMP to 1e-7 of each signal's largest magnitude.
 """
@@ -112,3 +112,27 @@ def test_engines_are_checked_by_name(monkeypatch):
     with pytest.raises(InvalidParameter, match="not installed"):
         native_contact.resolve("compiled", "wbc")
     assert native_contact.resolve("auto", "wbc") == "python"
+
+
+@pytest.mark.parametrize("kw", [{"settle": float("nan")}, {"settle": 1e9}, {"settle": -0.1}, {"kp": float("nan")},
+                                {"kv": -1.0}, {"settle": True}])
+def test_the_plant_refuses_a_bad_stand_or_gain_before_any_work(kw):
+    name = next(iter(kw))
+    with pytest.raises(InvalidParameter, match=f"{name} = "):
+        FloatingContactPlant(**kw)
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_the_sweep_runs_the_contact_plant_s_loop_its_engine_names(engine, monkeypatch):
+    """``engine`` in a sweep reaches the MuJoCo contact plant: "python" never calls the
+    extension, "compiled" runs its loop (the rows walk either way)."""
+    pytest.importorskip("pandas")
+    from biped_pin import sweep
+
+    calls = []
+    run = native_contact.run
+    monkeypatch.setattr(native_contact, "run", lambda *a, **k: calls.append(1) or run(*a, **k))
+    table = sweep([{"engine": engine}], executor="serial", progress=False,
+                  fixed={"robot": "g1", "plant": "contact-3d", "n_steps": 1, "controller": "wbc"})
+    assert list(table["verdict"]) == ["walks"]
+    assert len(calls) == (engine == "compiled")

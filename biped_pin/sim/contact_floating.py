@@ -31,6 +31,7 @@ from biped_pin.sim.push import check_push
 
 Array = NDArray[np.float64]
 SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
+MAX_SETTLE = 600.0  # [s] the longest stand before a walk
 FLOATING_LAWS = {"ct": "ct", "computed torque": "ct", "wbc": "wbc", "whole-body QP + DCM": "wbc"}
 """The laws a floating robot walks under here, by name: contact-consistent computed torque
 (:mod:`biped_pin.control.whole_body`), or the torque-limited whole-body QP with the DCM
@@ -115,7 +116,13 @@ class FloatingContactPlant:
                  k_dcm: float = 3.0, engine: str = "auto"):
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
-        self.friction, self.settle, self.kp, self.kv = float(friction), float(settle), kp, kv
+        for name, value, top in (("settle", settle, MAX_SETTLE), ("kp", kp, np.inf), ("kv", kv, np.inf)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (0 <= value <= top) \
+                    or not math.isfinite(value):
+                unit = "s" if name == "settle" else ("1/s^2" if name == "kp" else "1/s")
+                upper = f" and <= {MAX_SETTLE:g}" if name == "settle" else ""
+                raise InvalidParameter(f"{name} = {value!r} {unit}, expected a finite number >= 0{upper}")
+        self.friction, self.settle, self.kp, self.kv = float(friction), float(settle), float(kp), float(kv)
         self.push = check_push(push)
         if isinstance(substeps, bool) or not isinstance(substeps, int) or not 1 <= substeps <= 1000:
             raise InvalidParameter(f"substeps = {substeps!r}, expected a whole number from 1 to 1000")
@@ -332,4 +339,4 @@ class FloatingContactPlant:
         return tau, None
 
 
-__all__ = ["SUBSTEPS", "FloatingContactPlant", "StateMap"]
+__all__ = ["MAX_SETTLE", "SUBSTEPS", "FloatingContactPlant", "StateMap"]

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from biped_pin.errors import BipedError, InvalidParameter
+from biped_pin.errors import BipedError, InvalidParameter, ModelLoadError
 from biped_pin.study.metrics import METRICS, walk_metrics
 from biped_pin.study.sample_values import gait_values, push_value
 from biped_pin.study.space import PENDULUM_KEYS, ROBOT_KEYS, expand
@@ -101,14 +101,20 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
             from biped_pin.sim.held import ConstrainedPlant
 
             plant = ConstrainedPlant(friction=float(sample.get("friction", 1.0)), engine=str(sample["engine"]))
+        push, k_dcm = push_value(sample), None if "k_dcm" not in sample else float(sample["k_dcm"])
+        if "engine" in sample and robot.base == "floating" and plant == "contact-3d":
+            from biped_pin.sim.contact_floating import FloatingContactPlant
+
+            plant = FloatingContactPlant(float(sample.get("friction", 1.0)), push=push, engine=str(sample["engine"]),
+                                         k_dcm=3.0 if k_dcm is None else k_dcm)  # its loop: compiled or Python
+            push, k_dcm = None, None  # the plant's own
         with np.errstate(all="ignore"):
             log = walk(robot, int(sample["n_steps"]), gait, controller=law, dt=float(sample["dt"]), pendulum=pend,
                        poles=tuple(sample.get("poles", THESIS_POLES)),
                        observer_poles=tuple(sample.get("observer_poles", THESIS_OBSERVER_POLES)),
                        plant=plant, criteria=Criteria(friction=float(sample.get("friction", 1.0)),
                                                                     plane=str(sample.get("judge", "3d"))),
-                       planner=sample.get("planner"), push=push_value(sample),
-                       k_dcm=None if "k_dcm" not in sample else float(sample["k_dcm"]))
+                       planner=sample.get("planner"), push=push, k_dcm=k_dcm)
         row.update(walk_metrics(log, float(sample["dt"])))
         row.update(completed=log.walks, verdict=log.verdict, verdict_time_s=log.verdict_time,
                    reason="" if log.walks else log.verdict_line())
@@ -170,8 +176,13 @@ def sweep(
 
     Raises:
         InvalidParameter: A bad space (before any walk runs).
+        ModelLoadError: pandas is not installed.
     """
-    import pandas as pd
+    try:
+        import pandas as pd
+    except ImportError:
+        raise ModelLoadError("the sweep's table needs pandas, which is not installed "
+                             "(pip install 'biped-pin[study]')") from None
 
     samples = expand(space, fixed)
     keep = list(METRICS) if metrics is None else list(metrics)
