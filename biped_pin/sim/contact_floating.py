@@ -4,10 +4,13 @@ The same rigid bodies as the Pinocchio model (:mod:`biped_pin.sim.mujoco_model`:
 its free flyer becomes MuJoCo's free joint), the SRDF's reflected rotor inertias
 as joint armature, and the robot's real sole geometry in unilateral, frictional
 contact with the floor: a box of the support rectangle (Talos) or the collision
-spheres of each foot (G1). The law is contact-consistent computed torque
-(:class:`~biped_pin.control.whole_body.ContactConsistentCT`) on Pinocchio's
-model, which assumes the stance soles are held: here nothing holds them, so a
-foot can tip, slide or lift and the swing foot lands by an impact.
+spheres of each foot (G1). The law is the whole-body QP with the DCM stabiliser
+(:class:`~biped_pin.control.balance.BalancedWholeBody`, ``"wbc"``) or
+contact-consistent computed torque (:class:`~biped_pin.control.whole_body.ContactConsistentCT`,
+``"ct"``), each on Pinocchio's model; nothing holds the soles, so a foot can tip,
+slide or lift and the swing foot lands by an impact. Under ``"wbc"`` the loop runs
+compiled where the extension is built (:mod:`biped_pin.sim.native_contact`), this
+module's Python loop being its reference.
 
 Coordinates: Pinocchio's free flyer is (p, quaternion x y z w) with its linear
 and angular velocities in the base frame; MuJoCo's free joint is (p, quaternion
