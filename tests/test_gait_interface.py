@@ -121,11 +121,15 @@ def test_timing_and_push_that_cannot_act_are_refused_before_any_walk(robot, tmp_
     standing) or a push without a contact plant."""
     with pytest.raises(InvalidParameter, match="would never act"):
         walk(robot, 1, plant="contact-planar", push=(50.0, 51.0, (500.0, 0.0, 0.0)))
+    with pytest.raises(InvalidParameter, match="holds no control tick"):  # 0.2-0.6 ms: between two 1 ms ticks
+        walk(robot, 1, plant="contact-planar", push=(0.0002, 0.0006, (1e4, 0.0, 0.0)))
     talos = load_robot("talos_legs")
     g = default_gait(talos)
     with pytest.raises(InvalidParameter, match="last_ds = 1.005 s is not a whole number"):
         walk(talos, 1, WalkGait(stride=g.stride, ds_duration=2.0, last_ds=1.005, cog_bound=g.cog_bound))
     for args, words in ((["--steps", "1", "--plant", "contact-planar", "--push", "50,1,500,0,0"], "argument --push"),
+                        (["--steps", "1", "--plant", "contact-planar", "--push", "0.0002,0.0004,1e4,0,0"],
+                         "argument --push"),
                         (["--robot", "talos_legs", "--ds-duration", "0.015"], "argument --ds-duration"),
                         (["--robot", "talos_legs", "--first-ds", "0.0001"], "argument --first-ds")):
         r = run_cli("walk", *args, "--out", str(tmp_path / "x"))

@@ -136,3 +136,15 @@ def test_the_sweep_runs_the_contact_plant_s_loop_its_engine_names(engine, monkey
                   fixed={"robot": "g1", "plant": "contact-3d", "n_steps": 1, "controller": "wbc"})
     assert list(table["verdict"]) == ["walks"]
     assert len(calls) == (engine == "compiled")
+
+
+def test_an_engine_in_a_sweep_keeps_the_plant_and_law_the_walk_would_take():
+    """A floating robot's sample with an engine and no plant walks where the same sample
+    without it walks (the law's own plant, MuJoCo's floor for wbc), the same walk."""
+    pytest.importorskip("pandas")
+    from biped_pin import sweep
+
+    rows = sweep([{}, {"engine": "auto"}, {"engine": "python"}], executor="serial", progress=False,
+                 fixed={"robot": "g1", "n_steps": 1})
+    assert list(rows["verdict"]) == ["walks"] * 3
+    assert np.allclose(rows["distance_m"], rows["distance_m"][0], rtol=1e-9)

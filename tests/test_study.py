@@ -371,7 +371,8 @@ def test_a_floating_robots_sweep_runs_the_engine_it_is_given():
 
     require_extension(native_constrained.extension())
     space = {"robot": ["talos_legs"], "engine": ["python", "compiled", "closed-form"]}
-    rows = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1}).set_index("engine")
+    rows = sweep(space, executor="serial", progress=False, fixed={"n_steps": 1, "plant": "constrained"}
+                 ).set_index("engine")
     assert rows.loc["python", "verdict"] == rows.loc["compiled", "verdict"] == "walks"
     for m in ("min_zmp_margin_m", "peak_torque_Nm", "rms_tracking_error_rad", "distance_m"):
         assert np.isclose(rows.loc["compiled", m], rows.loc["python", m], rtol=1e-12, atol=1e-12), m

@@ -13,6 +13,7 @@ A walk is a chain of replaceable links (docs/architecture.md):
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -65,13 +66,19 @@ def check_push_time(push, n_steps: int, gait: WalkGait, dt: float, ends: bool = 
     """The push checked (:func:`biped_pin.sim.push.check_push`) and starting within the walk.
 
     Raises:
-        InvalidParameter: A bad push, or one that starts at or after the walk's end (it would never act).
+        InvalidParameter: A bad push, one that starts at or after the walk's end, or one whose
+            interval holds no control tick (it would never act: the plants apply the force over
+            each control period that starts within it).
     """
     pushed = check_push(push)
     end = walk_samples(n_steps, gait, dt, ends, footsteps) * dt
     if pushed is not None and pushed[0] >= end:
         raise InvalidParameter(f"push from {pushed[0]:g} s: the walk ends at {end:.3g} s, so it would never act; "
                                "expected a start within the walk")
+    # The plants apply the force over each control period whose start lies in [start, end).
+    if pushed is not None and math.ceil(pushed[0] / dt - 1e-9) * dt >= pushed[1]:
+        raise InvalidParameter(f"push from {pushed[0]:g} s to {pushed[1]:g} s holds no control tick (one every "
+                               f"{dt:g} s), so it would never act; expected an interval that holds a multiple of dt")
     return pushed
 
 
@@ -194,6 +201,8 @@ def walk(
         motors: The actuators (Table 4.1 for the thesis robot when omitted).
         push: ``(start [s], end [s], (fx, fy, fz) [N])``, a world force on the base (the thesis
             robot's torso) over that time of the walk; a MuJoCo contact plant named in ``plant``.
+            It acts over each control period ``dt`` that starts within [start, end) (so its
+            impulse is the force times those periods); an interval that holds none is refused.
         dt: Control period and log sample time [s].
         plan_dt: The plan's sample period [s]: ``dt`` for the thesis robot,
             0.01 s for a floating base (its references interpolated in between).
@@ -271,9 +280,12 @@ def walk(
                 if T is not None and (abs(round(T / step) * step - T) > 1e-9 * T or step > T):
                     raise InvalidParameter(f"footstep {i} {name} = {T} s is not a whole number of the plan's {step} s "
                                            "steps")
-    if k_dcm is not None and (controller != "wbc" or not isinstance(plant, str)):
-        raise InvalidParameter(f"k_dcm = {k_dcm!r}: the gain of controller 'wbc' in a plant named here, expected "
-                               "controller='wbc' (a plant object takes its own k_dcm)")
+    if k_dcm is not None and controller != "wbc":
+        raise InvalidParameter(f"k_dcm = {k_dcm!r}: the gain of controller 'wbc', expected controller='wbc' "
+                               f"(not {controller!r})")
+    if k_dcm is not None and plant is not None and not isinstance(plant, str):
+        raise InvalidParameter(f"k_dcm = {k_dcm!r} with a plant object: the plant takes its own "
+                               "(FloatingContactPlant(k_dcm=...)); expected the plant by name, or no k_dcm")
     pushed = check_push_time(push, n_steps, g, dt, ends, timed)
     crit = Criteria() if criteria is None else criteria
     p = get_plant(default_plant(robot.base) if plant is None else plant, robot.base, crit.friction, pushed, k_dcm)

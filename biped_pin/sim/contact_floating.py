@@ -97,7 +97,8 @@ class FloatingContactPlant:
         friction: The floor's friction coefficient (the law's double-support QP assumes the same).
         settle: Before the walk the robot stands this long [s] in its initial posture
             (both soles, reference held); the log begins after it.
-        kp, kv: The law's gains [1/s^2, 1/s].
+        kp, kv: Computed torque's gains [1/s^2, 1/s] (the law ``"ct"``; ``"wbc"`` has its own,
+            :class:`~biped_pin.control.task_qp.TaskWeights`).
         push: (start [s], end [s], force [N]): a world force on the base body over that
             interval of the walk's time.
         substeps: MuJoCo steps per control period (its step is ``dt / substeps``).

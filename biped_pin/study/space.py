@@ -200,9 +200,8 @@ def expand(space: Mapping[str, Sequence[Any]] | Iterable[Mapping[str, Any]],
         if "controller" not in full:
             from biped_pin.gait.engine import default_controller
 
-            held = "constrained" if "engine" in full else None  # the loop an engine names holds the soles
             full["controller"] = default_controller("welded" if full.get("robot", "thesis") == "thesis" else "floating",
-                                                    full.get("plant", held))
+                                                    full.get("plant"))
         for name, value in full.items():
             _check_value(name, value)
         _check_size(full)

@@ -93,11 +93,15 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
                                  omega_i=float(sample.get("omega_i", OMEGA_I)))[sample["controller"]] \
             if robot.base == "welded" else sample["controller"]
         plant = sample.get("plant")
+        if plant is None and robot.base == "floating" and "engine" in sample:  # the plant walk() takes for the law
+            from biped_pin.gait.engine import check_floating_law
+
+            plant = check_floating_law(sample["controller"], None)
         if "engine" in sample and robot.base == "welded" and plant in (None, "welded"):
             from biped_pin.sim.held import WeldedPlant
 
             plant = WeldedPlant(str(sample["engine"]))  # the welded plant's loop: compiled or the Python reference
-        elif "engine" in sample and robot.base == "floating" and plant in (None, "constrained"):
+        elif "engine" in sample and robot.base == "floating" and plant == "constrained":
             from biped_pin.sim.held import ConstrainedPlant
 
             plant = ConstrainedPlant(friction=float(sample.get("friction", 1.0)), engine=str(sample["engine"]))
