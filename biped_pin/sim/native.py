@@ -164,9 +164,12 @@ def run_loop(links, controller, bank, drag: Array, t: Array, q_ref: Array, qd_re
     limited = bool(np.isfinite(bank.v_max).any())
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     one = np.ones(nv)
+    # Computed torque on the plant's own links reads its H(q) y + h(q, qd) off the closed form,
+    # whose evaluation at the tick's state the first RK4 stage makes anyway.
+    law_closed_form = params is not None and kind == _LAWS["ComputedTorque"] and law_model == links
     return ext.simulate_welded(
         dynamics(links), f(bank.armature), params is not None, f(params if params is not None else np.zeros(0)),
-        dynamics(law_model), kind, f(kp * one), f(kv * one), f(ki * one),
+        dynamics(law_model), kind, law_closed_form, f(kp * one), f(kv * one), f(ki * one),
         f(law_damping * one), ideal, f(rf), f(bank.armature), f(inv), f(kbr), f(bank.v_max), limited, f(gV), f(drag),
         f(t), f(q_ref), f(qd_ref), f(qdd_ref), f(q0), f(qd0))
 

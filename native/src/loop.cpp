@@ -85,7 +85,11 @@ Vec thesis_forward_dynamics(In1 q_, In1 qd_, In1 u_, In1 params_, In1 armature_)
 
 // closed_form: the plant's dynamics from thesis_accel with these parameters instead of ABA
 // (the caller has checked that they describe the same robot).
-nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 params_, Dynamics &law_model, int law, In1 kp_, In1 kv_, In1 ki_, In1 damp_,
+// law_closed_form: computed torque's H(q) y + h(q, qd) from the same closed form, the one
+// evaluation the tick's first RK4 stage makes anyway (the caller has checked that the law's
+// model is the plant's links).
+nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 params_, Dynamics &law_model, int law,
+                          bool law_closed_form, In1 kp_, In1 kv_, In1 ki_, In1 damp_,
                           bool ideal, In1 rf_, In1 arm_, In1 inv_, In1 kbr_, In1 vmax_, bool limited, In1 gV_,
                           In1 drag_, In1 t_, In2 q_ref, In2 qd_ref, In2 qdd_ref, In1 q0_, In1 qd0_) {
   const long nv = links.model.nv;
@@ -97,6 +101,8 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
   pinocchio::Data pdata(plant);
   if (closed_form && (nv != 7 || static_cast<int>(params_.shape(0)) != biped_pin_native::THESIS_PARAMETERS))
     throw std::invalid_argument("closed_form: the thesis robot's 7 joints and its parameters are expected");
+  if (law_closed_form && !(closed_form && law == COMPUTED_TORQUE))
+    throw std::invalid_argument("law_closed_form: computed torque on the closed form is expected");
   const double *params = params_.data();
   const Vec armature = plant.armature;
   const size_t n = t_.shape(0);
@@ -117,6 +123,8 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
     nb::gil_scoped_release release;
     Vec q = vec(q0_, nv, "q0"), qd = vec(qd0_, nv, "qd0");
     Vec integral = Vec::Zero(nv), y(nv), tau(nv), em(nv), V(nv), u(nv);
+    Mat7 H7;
+    Vec7 h7;
     bool have_prev = false;
     double t_prev = 0.0;
     const double dt = t[1] - t[0];
@@ -134,7 +142,12 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
       // The law, control/classical.py and control/computed_torque.py.
       if (law == COMPUTED_TORQUE) {
         y = ar - kv.cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.66)-(2.68)
-        tau = pinocchio::rnea(law_model.model, law_model.data, q, qd, y) + damp.cwiseProduct(qd);  // (2.64)
+        if (law_closed_form) {  // (2.64) as H(q) y + h(q, qd), section 2.5's closed form
+          biped_pin_native::thesis_dynamics(q.data(), qd.data(), params, H7.data(), h7.data());
+          tau = H7 * y + h7 + damp.cwiseProduct(qd);
+        } else {
+          tau = pinocchio::rnea(law_model.model, law_model.data, q, qd, y) + damp.cwiseProduct(qd);  // (2.64)
+        }
       } else {
         tau = (-kv).cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.71)
         if (law == PD_GRAVITY)
@@ -155,7 +168,14 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
         V = inv.cwiseProduct(em) + kbr.cwiseProduct(qd);
         if (limited) V = V.cwiseMax(-vmax).cwiseMin(vmax);
       }
-      const Vec a1 = accel(q, qd);
+      Vec a1;
+      if (law_closed_form) {  // the first stage at the tick's state: thesis_accel on the H, h just made
+        u = gV.cwiseProduct(V) - drag.cwiseProduct(qd);
+        H7.diagonal() += armature;
+        a1 = H7.llt().solve(u - h7);
+      } else {
+        a1 = accel(q, qd);
+      }
       Eigen::Map<Vec>(Q.data() + k * nv, nv) = q;
       Eigen::Map<Vec>(QD.data() + k * nv, nv) = qd;
       Eigen::Map<Vec>(QDD.data() + k * nv, nv) = a1;
