@@ -6,6 +6,7 @@ compiled one must give the same walk to 1e-12. CI builds the extension
 """
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from biped_pin.control import PD, PID, ComputedTorque, PDGravity
@@ -207,6 +208,30 @@ def test_the_welded_logs_landmarks_compiled_are_the_numpy_batchs(robot):
     out = model_landmarks(robot, Q, native.frame_kinematics)
     for name, a, b in zip(("points", "swing rotation", "com"), ref, out):
         assert a.shape == b.shape and np.abs(a - b).max() <= TOL, name
+
+
+def test_the_welded_logs_world_kinematics_compiled_are_the_numpy_references(robot):
+    """The thesis walk's world CoM, landmarks and soles in one compiled pass against
+    record.py's numpy composition, on a walk's run (both stances, so the mirrored mapping
+    and the left-stance order are used) with bases moved and turned and a diverged sample."""
+    from biped_pin.gait.engine import plan
+    from biped_pin.gait.record import _welded_kinematics
+
+    phases, _ = plan(robot, 2)
+    run = WeldedPlant().run(robot, phases, ComputedTorque(robot.model, 1e4, 200.0), MotorBank(), 1e-3)
+    assert run.mirrored.any() and not run.mirrored.all()
+    rng = np.random.default_rng(5)
+    for k in rng.choice(run.time.size, 50, replace=False):  # bases anywhere, turned about any axis
+        run.base_placement[k] = pin.SE3.Random().homogeneous
+    run.q[11] = np.nan
+    ref = _welded_kinematics(robot, run, compiled=False)
+    out = _welded_kinematics(robot, run, compiled=True)
+    for name, a, b in zip(("com", "soles", "landmarks"), ref[:3], out[:3]):
+        assert a.shape == b.shape, name
+        assert np.array_equal(np.isnan(a), np.isnan(b)), name
+        assert np.nanmax(np.abs(a - b)) <= TOL * max(1.0, np.nanmax(np.abs(a))), name
+    assert np.isnan(out[2][11]).all() and np.isfinite(out[2][10]).all()
+    assert out[3] == ref[3]
 
 
 def test_the_compiled_joint_rates_are_the_numpy_formulas():

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from biped_pin.gait.log import PER_WALK, WalkLog
 from biped_pin.gait.verdict import Criteria, Limits, friction_needed, judge
-from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, model_landmarks, physical_order
+from biped_pin.kinematics.change_of_base import LANDMARK_NAMES, landmark_layout, model_landmarks, physical_order
 from biped_pin.robot.interface import LEGS
 from biped_pin.robot.support import directional_margins, hull_margins, polygon_margin
 from biped_pin.sim import native
@@ -26,10 +26,17 @@ from biped_pin.sim.plant import PlannedPhase, PlantRun, world_points
 Array = NDArray[np.float64]
 
 
-def _welded_kinematics(robot, run: PlantRun) -> tuple[Array, Array, Array, list[str]]:
+def _welded_kinematics(robot, run: PlantRun, compiled: bool | None = None) -> tuple[Array, Array, Array, list[str]]:
     """CoM (N, 3), soles (N, 2, 4, 4), landmarks (N, L, 3) of the thesis robot, world frame:
     the model's points per sample, mapped to the world in one batch (mirrored in left stance).
+
+    ``compiled``: the whole of it in the extension's one pass (True; the same operations in
+    the same order), the numpy reference (False), compiled when installed (None).
     """
+    if compiled or (compiled is None and native.extension() is not None):
+        com, lms, soles = native.welded_kinematics(robot.model, run.q, run.base_placement, run.mirrored,
+                                                   landmark_layout(robot))
+        return com, soles, lms, list(LANDMARK_NAMES)
     n = run.time.size
     ok = np.isfinite(run.q).all(axis=1)
     pts, rot, com_m = np.full((n, 10, 3), np.nan), np.full((n, 3, 3), np.nan), np.full((n, 3), np.nan)

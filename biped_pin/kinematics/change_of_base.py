@@ -10,6 +10,7 @@ leg it is, so that model points map to world points either way.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -122,6 +123,38 @@ _MODEL_FRAMES = ("stance_sole", "stance_shin", "stance_thigh", "pelvis", None, "
 _LEFT_STANCE_ORDER = [9, 8, 7, 6, 4, 5, 3, 2, 1, 0]  # model points in LANDMARK_NAMES order, left leg in support
 
 
+class LandmarkLayout(NamedTuple):
+    """Where :func:`model_landmarks` reads its points, for a compiled kernel to do the same.
+
+    Attributes:
+        frames: The ten landmark frames' ids (:data:`_MODEL_FRAMES`' order, the pelvis for
+            its centre), then the swing sole's.
+        centre_index: The point that is the pelvis centre, ``centre`` [m] in its frame's axes.
+        base_mass, base_lever: The stance foot's mass [kg] and CoM in its frame [m], which
+            Pinocchio's centre of mass leaves out; moving_mass: the other bodies' [kg].
+        left_order: The model's points in :data:`LANDMARK_NAMES` order in left stance.
+    """
+
+    frames: list[int]
+    centre_index: int
+    centre: Array
+    base_mass: float
+    base_lever: Array
+    moving_mass: float
+    left_order: list[int]
+
+
+def landmark_layout(robot: pin.RobotWrapper) -> LandmarkLayout:
+    """The :class:`LandmarkLayout` of ``robot``'s model."""
+    m = robot.model
+    ids = [m.getFrameId(f) if f is not None else m.getFrameId("pelvis") for f in _MODEL_FRAMES]
+    l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
+    base = m.inertias[0]
+    return LandmarkLayout([*ids, m.getFrameId("swing_sole")], _MODEL_FRAMES.index(None), np.array([0.0, l3, 0.0]),
+                          float(base.mass), np.array(base.lever, dtype=float),
+                          sum(m.inertias[j].mass for j in range(1, m.njoints)), list(_LEFT_STANCE_ORDER))
+
+
 def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike, placements=None) -> tuple[Array, Array, Array]:
     """The landmarks of :func:`landmarks` for many configurations, in the model's frame
     (the stance sole): points (N, 10, 3) in the order of :data:`_MODEL_FRAMES` (stance
@@ -136,18 +169,16 @@ def model_landmarks(robot: pin.RobotWrapper, Q: ArrayLike, placements=None) -> t
 
     QQ = np.atleast_2d(np.asarray(Q, dtype=float))
     m = robot.model
-    ids = [m.getFrameId(f) if f is not None else m.getFrameId("pelvis") for f in _MODEL_FRAMES]
-    l3 = robot.params.pelvis.length if robot.params is not None else 0.0835
-    centre = np.array([0.0, l3, 0.0])
-    k = _MODEL_FRAMES.index(None)
+    lay = landmark_layout(robot)
+    ids, k, centre = lay.frames[:-1], lay.centre_index, lay.centre
     if placements is not None:
-        com_moving, T = placements(m, QQ, [*ids, m.getFrameId("swing_sole")])
-        T = T.reshape(QQ.shape[0], len(ids) + 1, 4, 4)
+        com_moving, T = placements(m, QQ, lay.frames)
+        T = T.reshape(QQ.shape[0], len(lay.frames), 4, 4)
         pts, Rp, rot = T[:, :-1, :3, 3].copy(), T[:, k, :3, :3], T[:, -1, :3, :3].copy()
         pts[:, k] += Rp[:, :, 0] * centre[0] + Rp[:, :, 1] * centre[1] + Rp[:, :, 2] * centre[2]
         # Pinocchio's centre of mass leaves out the fixed base's own body (the stance foot).
-        base, moving = m.inertias[0], sum(m.inertias[j].mass for j in range(1, m.njoints))
-        com = (com_moving * moving + base.mass * base.lever) / (moving + base.mass)
+        moving = lay.moving_mass
+        com = (com_moving * moving + lay.base_mass * lay.base_lever) / (moving + lay.base_mass)
         return pts, rot, com
     R, p = joint_placements(m, QQ)  # all samples at once (batched products, kinematics/batch.py)
     pts = frame_positions(m, R, p, ids)

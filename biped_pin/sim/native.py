@@ -186,3 +186,18 @@ def frame_kinematics(model, Q: Array, frames: list[int]) -> tuple[Array, Array]:
     one compiled loop; NaN rows where a configuration is not finite.
     """
     return extension().frame_kinematics(dynamics(model), np.ascontiguousarray(Q, dtype=float), [int(f) for f in frames])
+
+
+def welded_kinematics(model, Q: Array, base_placement: Array, mirrored: NDArray[np.bool_], layout) -> tuple[Array, Array, Array]:
+    """The thesis robot's log kinematics in the world, compiled: CoM (N, 3), landmarks in
+    their physical order (N, 10, 3) [m] and soles (N, 2, 4, 4), from the model's frames of
+    ``layout`` (:func:`biped_pin.kinematics.change_of_base.landmark_layout`), each sample's
+    base placement and mirroring (biped_pin/gait/record.py's numpy reference, the same
+    operations in the same order); NaN where a configuration is not finite.
+    """
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    n = np.shape(Q)[0]
+    return extension().welded_kinematics(
+        dynamics(model), f(Q), f(np.reshape(base_placement, (n, 16))), np.ascontiguousarray(mirrored, dtype=bool),
+        [int(i) for i in layout.frames], int(layout.centre_index), f(layout.centre), float(layout.base_mass),
+        f(layout.base_lever), float(layout.moving_mass), [int(i) for i in layout.left_order])

@@ -265,6 +265,94 @@ nb::tuple frame_kinematics(Dynamics &dyn, In2 Q_, const std::vector<long> &frame
   return nb::make_tuple(com, T);
 }
 
+// The welded log's world kinematics in one pass (biped_pin/gait/record.py's
+// _welded_kinematics with model_landmarks and world_points, the same operations in the
+// same order): per sample the model's frames and CoM by Pinocchio, the pelvis centre
+// added, the stance foot's own mass put in, the model's points mapped to the world
+// through the base placement B (y negated first where the model is mirrored), the
+// landmarks put in their physical order, the swing sole's world placement. Frames:
+// the ten landmark frames (frames[centre_index]'s point is moved by `centre` in its
+// own axes) and then the swing sole. A non-finite configuration gives NaN rows.
+using InB = nb::ndarray<const bool, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+nb::tuple welded_kinematics(Dynamics &dyn, In2 Q_, In2 B_, InB mirrored_, const std::vector<long> &frames,
+                            long centre_index, In1 centre_, double base_mass, In1 base_lever_, double moving_mass,
+                            const std::vector<long> &left_order) {
+  const long nq = dyn.model.nq;
+  const size_t n = Q_.shape(0);
+  if (static_cast<long>(Q_.shape(1)) != nq) throw std::invalid_argument("Q: expected nq = " + std::to_string(nq) + " columns");
+  if (B_.shape(0) != n || B_.shape(1) != 16) throw std::invalid_argument("B: expected (n, 16)");
+  if (mirrored_.shape(0) != n) throw std::invalid_argument("mirrored: expected n values");
+  if (frames.size() != 11 || left_order.size() != 10 || centre_index < 0 || centre_index >= 10)
+    throw std::invalid_argument("expected ten landmark frames, the swing sole, and a 10-point order");
+  for (long f : frames)
+    if (f < 0 || f >= static_cast<long>(dyn.model.nframes)) throw std::invalid_argument("frame id out of range");
+  for (long j : left_order)
+    if (j < 0 || j >= 10) throw std::invalid_argument("left_order: indices 0..9 expected");
+  const Eigen::Vector3d centre = vec(centre_, 3, "centre"), lever = vec(base_lever_, 3, "base_lever");
+  Out2 com = biped_pin::owned_array({n, 3});
+  auto lms = biped_pin::owned_array<double>({n, 10, 3}), soles = biped_pin::owned_array<double>({n, 2, 4, 4});
+  {
+    nb::gil_scoped_release release;
+    const double nan = std::nan("");
+    const double *Bs = B_.data();
+    const bool *mir = mirrored_.data();
+    const Eigen::Vector3d wl = base_mass * lever;  // numpy's base.mass * base.lever
+    const double total = moving_mass + base_mass;
+    double pts[11][3], rot[3][3], world[10][3], c[3];
+    for (size_t k = 0; k < n; ++k) {
+      const double *B = Bs + 16 * k;
+      const bool m = mir[k];
+      const double sy = m ? -1.0 : 1.0;
+      // (R p + t) of plant.py's world_points, its order: ((p0 R_r0 + p1 R_r1) + p2 R_r2) + t_r.
+      auto to_world = [&](const double *p, double *out) {
+        const double p0 = p[0], p1 = p[1] * sy, p2 = p[2];
+        for (int r = 0; r < 3; ++r) out[r] = ((p0 * B[4 * r] + p1 * B[4 * r + 1]) + p2 * B[4 * r + 2]) + B[4 * r + 3];
+      };
+      Eigen::Map<const Vec> q(Q_.data() + k * nq, nq);
+      double *L = lms.data() + 30 * k, *S = soles.data() + 32 * k;
+      double *near = S + (m ? 16 : 0), *swing = S + (m ? 0 : 16);
+      for (int i = 0; i < 16; ++i) near[i] = B[i];
+      for (int i = 0; i < 16; ++i) swing[i] = (i == 15) ? 1.0 : (i >= 12 ? 0.0 : nan);
+      if (!q.allFinite()) {
+        for (int i = 0; i < 3; ++i) com.data()[3 * k + i] = nan;
+        for (int i = 0; i < 30; ++i) L[i] = nan;
+        continue;
+      }
+      const Eigen::Vector3d cm = pinocchio::centerOfMass(dyn.model, dyn.data, q, true);
+      for (size_t j = 0; j < 11; ++j) {
+        const pinocchio::SE3 &M = pinocchio::updateFramePlacement(dyn.model, dyn.data, frames[j]);
+        for (int i = 0; i < 3; ++i) pts[j][i] = M.translation()[i];
+        if (j == static_cast<size_t>(centre_index)) {  // the pelvis centre: p + ((R_i0 c0 + R_i1 c1) + R_i2 c2)
+          const Eigen::Matrix3d &R = M.rotation();
+          for (int i = 0; i < 3; ++i)
+            pts[j][i] = pts[j][i] + ((R(i, 0) * centre[0] + R(i, 1) * centre[1]) + R(i, 2) * centre[2]);
+        }
+        if (j == 10) {  // the swing sole's rotation, M R M in left stance (M = diag(1, -1, 1))
+          const Eigen::Matrix3d &R = M.rotation();
+          const double s[3] = {1.0, sy, 1.0};
+          for (int r = 0; r < 3; ++r)
+            for (int col = 0; col < 3; ++col) rot[r][col] = m ? R(r, col) * (s[r] * s[col]) : R(r, col);
+        }
+      }
+      for (int i = 0; i < 3; ++i) c[i] = (cm[i] * moving_mass + wl[i]) / total;
+      to_world(c, com.data() + 3 * k);
+      for (int j = 0; j < 10; ++j) to_world(pts[j], world[j]);
+      for (int j = 0; j < 10; ++j) {
+        const int src = m ? static_cast<int>(left_order[j]) : j;
+        for (int i = 0; i < 3; ++i) L[3 * j + i] = world[src][i];
+      }
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col)
+          swing[4 * r + col] = (B[4 * r] * rot[0][col] + B[4 * r + 1] * rot[1][col]) + B[4 * r + 2] * rot[2][col];
+      double sp[3];
+      to_world(pts[9], sp);
+      for (int r = 0; r < 3; ++r) swing[4 * r + 3] = sp[r];
+    }
+  }
+  return nb::make_tuple(com, lms, soles);
+}
+
 }  // namespace
 
 NB_MODULE(welded, m) {
@@ -278,5 +366,6 @@ NB_MODULE(welded, m) {
         nb::arg("params"), nb::arg("armature"), "qdd of the thesis robot in closed form (corrected section 2.5).");
   m.def("frame_kinematics", &frame_kinematics, nb::arg("dynamics"), nb::arg("Q"), nb::arg("frames"),
         "CoM and frame placements over many configurations.");
+  m.def("welded_kinematics", &welded_kinematics, "The welded log's world CoM, landmarks and soles per sample.");
   m.def("ground_reactions", &ground_reactions, "The stance foot's ground wrench and ZMP per sample.");
 }
