@@ -38,23 +38,41 @@ def _diff(a, b, names):
 
 
 def _relative(a, b, names):
-    """Largest difference of each signal, relative to the signal's own largest magnitude."""
-    return {k: float(np.max(np.abs(getattr(a, k) - getattr(b, k))) / max(1.0, np.max(np.abs(getattr(a, k)))))
-            for k in names}
+    """Largest difference of each signal, relative to the signal's own largest magnitude
+    (NaN where both are NaN, as a sole's CoP where it does not press; anywhere else, inf)."""
+    out = {}
+    for k in names:
+        x, y = np.asarray(getattr(a, k)), np.asarray(getattr(b, k))
+        out[k] = float(np.nanmax(np.abs(x - y)) / max(1.0, np.nanmax(np.abs(x)))) \
+            if np.array_equal(np.isnan(x), np.isnan(y)) else float("inf")
+    return out
 
 
-SIGNALS = ("q", "qd", "qdd", "tau", "voltage", "current", "zmp", "ground_force", "sole_cop")
+RUN_SIGNALS = ("q", "qd", "qdd", "tau", "voltage", "current", "zmp", "ground_force", "sole_force", "sole_cop",
+               "base_placement")
 
 
 @pytest.mark.parametrize("engine", ["compiled", "closed-form"])
 @pytest.mark.parametrize("controller", ["ct", "pd", "pdg", "pid"])
 def test_the_thesis_walk_is_the_python_loops_walk(robot, controller, engine):
-    ref = walk(robot, 4, controller=controller, plant=WeldedPlant("python"))
-    out = walk(robot, 4, controller=controller, plant=WeldedPlant(engine))
-    d = _relative(ref, out, SIGNALS)
+    """The plant's whole 4-step run, every sample (the walk's log ends at its verdict: with
+    the default judge at t = 0, where the thesis's lateral ZMP is off the sole), then the
+    walks' verdicts under both judges."""
+    from biped_pin.control.gains import thesis_controllers
+    from biped_pin.gait.engine import plan
+    from biped_pin.gait.verdict import Criteria
+
+    phases, _ = plan(robot, 4)
+    runs = [WeldedPlant(e).run(robot, phases, thesis_controllers(robot, None)[controller], None, 1e-3)
+            for e in ("python", engine)]
+    assert runs[0].time.size == 10001 and np.isfinite(runs[0].q).all()
+    d = _relative(*runs, RUN_SIGNALS)
     assert max(d.values()) <= TOL, d
-    assert np.abs(out.q - ref.q).max() <= TOL  # joint angles: absolutely [rad]
-    assert out.verdict_line() == ref.verdict_line()
+    assert np.abs(runs[1].q - runs[0].q).max() <= TOL  # joint angles: absolutely [rad]
+    for crit in (None, Criteria(plane="sagittal")):
+        ref = walk(robot, 4, controller=controller, plant=WeldedPlant("python"), criteria=crit)
+        out = walk(robot, 4, controller=controller, plant=WeldedPlant(engine), criteria=crit)
+        assert out.verdict_line() == ref.verdict_line()
 
 
 def test_the_closed_form_is_pinocchios_forward_dynamics(robot):
@@ -114,6 +132,23 @@ def test_every_law_motor_model_and_damping_match(robot, step, motors):
         assert np.all(np.isfinite(ref.q)) and np.all(np.isfinite(ref.voltage))  # numbers compared, not NaNs
     if motors == "4 V supply":
         assert np.abs(out.voltage).max() == pytest.approx(4.0)  # the limit binds, in both loops
+
+
+def test_computed_torque_on_another_model_keeps_its_own_dynamics_in_the_closed_form_loop(robot, step):
+    """The closed-form loop reads computed torque's H(q) y + h(q, qd) off the plant's closed
+    form only when the law's model is the plant's: a law on a heavier torso must give the
+    Python loop's walk (its own RNEA), not the plant's."""
+    wrong = robot.model.copy()
+    wrong.inertias[-1].mass = 1.3 * wrong.inertias[-1].mass
+    law = ComputedTorque(wrong, 900.0, 60.0, damping=0.01)
+    q0 = step.q[0] + 0.01
+    ref = simulate_step(robot, step, law, q0=q0, engine="python")
+    out = simulate_step(robot, step, law, q0=q0, engine="closed-form")
+    d = _relative(ref, out, ("q", "qd", "qdd", "tau", "voltage", "ground_force", "zmp"))
+    assert max(d.values()) <= TOL, d
+    right = simulate_step(robot, step, ComputedTorque(robot.model, 900.0, 60.0, damping=0.01), q0=q0,
+                          engine="closed-form")
+    assert np.abs(right.tau - out.tau).max() > 0.1  # the heavier torso does change the torques [N m]
 
 
 def test_a_model_changed_in_place_is_not_served_from_the_cache(robot, step):

@@ -140,8 +140,8 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
     else:
         com, soles, lms, names = floating_kinematics(biped, run)
     idx = run.step_index
-    phase = np.array([phases[i].phase for i in idx])
-    state = np.array([phases[i].state for i in idx], dtype=np.int64)
+    phase = np.array([ph.phase for ph in phases])[idx]  # each sample's phase, by its phase's index
+    state = np.array([ph.state for ph in phases], dtype=np.int64)[idx]
     # The planner's point at each sample: interpolated in its phase's own plan times
     # (exact at the plan's samples, which are the welded plant's samples).
     cog_base = np.empty((run.time.size, 3))

@@ -294,7 +294,7 @@ class FloatingContactPlant:
         weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
         k, kind, tick, done, force, _, *out = native_contact.run(
             pm, model, data, law, times, plan, which, np.array([ph.start for ph in phases]), np.array(phase_end),
-            sides, lifting, smap, feet, base, self.substeps, dt, int(round(self.settle / dt)), STANDING_FORCE * weight,
+            sides, lifting, smap, feet, base, self.substeps, int(round(self.settle / dt)), STANDING_FORCE * weight,
             self.push, progress)
         what = watch.check(data) or "a non-finite acceleration"
         if kind == 1:

@@ -94,7 +94,7 @@ def law_parameters(law) -> dict:
 
 def run(pin_model, model, data, law, times: Array, plan, which: Array, starts: Array, ends: Array,
         sides: list[tuple[str, ...]], lifting: list[str | None], smap, feet: list[set[int]], base: int,
-        substeps: int, dt: float, n_stand: int, standing_limit: float, push, progress) -> tuple:
+        substeps: int, n_stand: int, standing_limit: float, push, progress) -> tuple:
     """The compiled stand and walk on ``model`` and ``data`` (MuJoCo's, loaded and pressed to
     the floor): (samples logged, failure kind (0 none, 1 a MuJoCo warning while standing, 2
     standing trouble, 3 a MuJoCo warning in the walk), the tick it happened at, the MuJoCo
@@ -113,7 +113,7 @@ def run(pin_model, model, data, law, times: Array, plan, which: Array, starts: A
         pin_model.saveToString(), model._address, data._address, law_parameters(law), f(times), f(plan.time),
         f(plan.q), f(plan.v), f(plan.a), i32(which), f(starts), f(ends), i32([mask[tuple(s)] for s in sides]),
         i32([-1 if s is None else ("right", "left").index(s) for s in lifting]), i32(smap.pin_q), i32(smap.pin_v),
-        i32(smap.mj_q), i32(smap.mj_v), i32(smap.act), geom_foot, int(base), int(substeps), float(dt), int(n_stand),
+        i32(smap.mj_q), i32(smap.mj_v), i32(smap.act), geom_foot, int(base), int(substeps), int(n_stand),
         float(standing_limit), push_row, progress or (lambda done, total: None))
     return extension().simulate_contact3d(*args)
 

@@ -32,6 +32,7 @@
 
 #include "arrays.hpp"
 #include "daqp_solve.hpp"
+#include "plan_reference.hpp"
 
 namespace nb = nanobind;
 using biped_pin::Vec;
@@ -50,28 +51,6 @@ constexpr int RIGHT = 1, LEFT = 2;  // plan_sides: bit 1 the right sole held, bi
 void check(bool ok, const std::string &what) {
   if (!ok) throw std::invalid_argument(what);
 }
-
-struct Plan {
-  const pinocchio::Model &model;
-  const double *q, *v, *a;
-  long n, nq, nv;
-  double t0, step;
-
-  long index(double t) const {  // the plan sample at or before t (PlanReference.index)
-    return std::min(static_cast<long>((t - t0) / step + 1e-9), n - 1);
-  }
-  void at(double t, Vec &qr, Vec &vr, Vec &ar) const {  // PlanReference.at
-    long i = std::min(index(t), n - 2);
-    const double s = std::min(std::max((t - times[i]) / step, 0.0), 1.0);
-    Eigen::Map<const Vec> q0(q + i * nq, nq), q1(q + (i + 1) * nq, nq);
-    qr = pinocchio::interpolate(model, q0, q1, s);
-    for (long j = 0; j < nv; ++j) {
-      vr[j] = (1 - s) * v[i * nv + j] + s * v[(i + 1) * nv + j];
-      ar[j] = (1 - s) * a[i * nv + j] + s * a[(i + 1) * nv + j];
-    }
-  }
-  const double *times;
-};
 
 }  // namespace
 
@@ -104,7 +83,7 @@ nb::tuple simulate_constrained(const std::string &archive, In1 times, In1 plan_t
   const Vec h = Eigen::Map<const Vec>(h_ds.data(), h_ds.shape(0));
   const Vec w = Eigen::Map<const Vec>(w_ds.data(), nx);
 
-  const Plan plan{m, plan_q.data(), plan_v.data(), plan_a.data(), n_plan, nq, nv, plan_time.data()[0],
+  const biped_pin::PlanReference plan{m, plan_q.data(), plan_v.data(), plan_a.data(), n_plan, nq, nv, plan_time.data()[0],
                   plan_time.data()[1] - plan_time.data()[0], plan_time.data()};
   const int fid[2] = {fid_right, fid_left};
 

@@ -23,6 +23,7 @@
 #include <string>
 
 #include "arrays.hpp"
+#include "plan_reference.hpp"
 #include "wbc_law.hpp"
 
 namespace nb = nanobind;
@@ -153,7 +154,7 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
                              const nb::dict &law_params, In1 times, In1 plan_time, In2 plan_q, In2 plan_v, In2 plan_a,
                              InI which, In1 phase_start, In1 phase_end, InI phase_sides, InI phase_lifting,
                              InI pin_q, InI pin_v, InI mj_q, InI mj_v, InI act, InI geom_foot, int base,
-                             int substeps, double dt, int n_stand, double standing_limit, In1 push,
+                             int substeps, int n_stand, double standing_limit, In1 push,
                              nb::object progress) {
   pinocchio::Model pm;
   pm.loadFromString(archive);
@@ -175,19 +176,11 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
   biped_pin::WbcLaw law(pm, params(law_params));
   const StateMap smap{pin_q.data(), pin_v.data(), mj_q.data(), mj_v.data(), n_act, nq, nv};
   const Vec effort = pm.effortLimit.tail(n_act);
-  const double t0p = plan_time.data()[0], step_p = plan_time.data()[1] - plan_time.data()[0];
-  auto index = [&](double t) { return std::min(static_cast<long>((t - t0p) / step_p + 1e-9), n_plan - 1); };
+  const biped_pin::PlanReference plan{pm, plan_q.data(), plan_v.data(), plan_a.data(), n_plan, nq, nv,
+                                      plan_time.data()[0], plan_time.data()[1] - plan_time.data()[0], plan_time.data()};
+  auto index = [&](double t) { return plan.index(t); };
   Vec q(nq), v(nv), qr(nq), vr(nv), ar(nv), tau(n_act);
-  auto at = [&](double t) {  // PlanReference.at
-    const long i = std::min(index(t), n_plan - 2);
-    const double s = std::min(std::max((t - plan_time.data()[i]) / step_p, 0.0), 1.0);
-    Eigen::Map<const Vec> q0(plan_q.data() + i * nq, nq), q1(plan_q.data() + (i + 1) * nq, nq);
-    qr = pinocchio::interpolate(pm, q0, q1, s);
-    for (long j = 0; j < nv; ++j) {
-      vr[j] = (1 - s) * plan_v.data()[i * nv + j] + s * plan_v.data()[(i + 1) * nv + j];
-      ar[j] = (1 - s) * plan_a.data()[i * nv + j] + s * plan_a.data()[(i + 1) * nv + j];
-    }
-  };
+  auto at = [&](double t) { plan.at(t, qr, vr, ar); };
   const double *R = d->xmat + 9 * base;
   auto interrupted = []() {
     if (PyErr_CheckSignals() != 0) throw nb::python_error();
