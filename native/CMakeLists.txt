@@ -79,6 +79,10 @@ if(MUJOCO_RESULT EQUAL 0 AND MUJOCO_LIBRARY AND EXISTS "${MUJOCO_DIR}/include/mu
   target_include_directories(contact3d PRIVATE "${MUJOCO_DIR}/include")
   target_compile_definitions(contact3d PRIVATE BIPED_PIN_DAQP_VERSION="${BIPED_PIN_DAQP_VERSION}")
   set_target_properties(contact3d PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
+  # The thesis robot's contact plant (its four laws and motors; no QP).
+  biped_pin_pinocchio_module(contactplanar src/contact_planar.cpp "${MUJOCO_LIBRARY}")
+  target_include_directories(contactplanar PRIVATE "${MUJOCO_DIR}/include")
+  set_target_properties(contactplanar PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib;$ORIGIN/../mujoco")
 else()
   message(WARNING "no mujoco wheel with its C API in this environment: the compiled contact plant is not built")
 endif()

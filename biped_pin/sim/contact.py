@@ -73,6 +73,9 @@ class ContactPlant:
             nothing while the law already holds the robot's weight.
         solref, solimp: MuJoCo's contact parameters of the soles and the floor
             (:data:`~biped_pin.sim.mujoco_model.CONTACT_SOLREF`, ``CONTACT_SOLIMP``).
+        engine: ``"compiled"`` (:mod:`biped_pin.sim.native_planar`: the loop in C++, the
+            thesis's four laws with Table 4.1's motors or ideal actuators), ``"python"`` (the
+            reference loop) or ``"auto"`` (compiled where it applies).
     """
 
     bases = ("welded",)
@@ -82,7 +85,13 @@ class ContactPlant:
                  touching: tuple[str, ...] = ("right", "left"),
                  push: tuple[float, float, tuple[float, float, float]] | None = None,
                  distribution: str = "right", substeps: int = SUBSTEPS, loaded: bool = True,
-                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP):
+                 solref: tuple[float, float] = CONTACT_SOLREF, solimp: tuple[float, ...] = CONTACT_SOLIMP,
+                 engine: str = "auto"):
+        from biped_pin.sim.native_planar import ENGINES
+
+        if engine not in ENGINES:
+            raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES} for the thesis robot's contact plant")
+        self.engine = engine
         if mode not in ("planar", "3d"):
             raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
@@ -195,6 +204,11 @@ class ContactPlant:
             mujoco.mj_forward(model, data)
         record(0, -self.settle, 0, False, start, np.zeros(7), start, V0)
         out["qdd"][0] = np.nan
+        from biped_pin.sim import native_planar
+
+        if native_planar.resolve(self.engine, controller, bank) == "compiled":
+            return self._compiled(biped, model, data, controller, bank, phases, feet, site, (nroot, nvroot), dt,
+                                  start, torso, progress, watch, buffers)
         failure = self._stand(model, data, controller, bank, gV, hold, nroot, nvroot, dt, watch, feet)
         if failure is not None:
             return self._cut(*buffers, 1, bank, failure)
@@ -227,6 +241,35 @@ class ContactPlant:
             if progress is not None:
                 progress(i + 1, len(phases))
         return self._cut(*buffers, k, bank, None)
+
+    def _compiled(self, biped, model, data, controller: Controller, bank: MotorBank, phases, feet, site, roots,
+                  dt: float, start: Array, torso: int, progress: Progress, watch: Watch, buffers) -> PlantRun:
+        """The stand and walk in the compiled loop (:mod:`biped_pin.sim.native_planar`)."""
+        import mujoco
+
+        from biped_pin.sim import native_planar
+        from biped_pin.sim.mujoco_watch import STANDING_FORCE
+
+        weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
+        (k, kind, tick, done, force, *arrays), ticks = native_planar.run(
+            biped.model, model, data, controller, bank, phases, feet, site, *roots, self.substeps, self.settle, dt,
+            STANDING_FORCE * weight, start, torso, self.push, progress)
+        if kind in (1, 2):  # while standing: the one-sample log of the start
+            at = -self.settle + (tick + 1) * dt
+            if kind == 1:
+                failure = (at - dt + done * dt / self.substeps, watch.check(data) or "a non-finite acceleration")
+            else:
+                failure = (at, standing_trouble(force, (0,), weight))
+            return self._cut(*buffers, 1, bank, (failure[0], f"while standing before the walk: {failure[1]}"))
+        out, base, sole_f, sole_cop, zmp, time, which, mirrored = buffers
+        for key, a in zip(("q", "qd", "qdd", "q_ref", "voltage"), arrays[:5]):
+            out[key][:k] = a[:k]
+        for buf, a in zip((base, sole_f, sole_cop, zmp), arrays[5:]):
+            buf[:k] = a[:k]
+        time[:k], which[:k], mirrored[:k] = ticks[0][:k], ticks[1][:k], ticks[2][:k]
+        bad = None if kind == 0 else (time[k - 1] + done * dt / self.substeps,
+                                      watch.check(data) or "a non-finite acceleration")
+        return self._cut(*buffers, k, bank, bad)
 
     @staticmethod
     def _command(controller: Controller, bank: MotorBank, t: float, q: Array, qd: Array, r) -> Array:

@@ -27,7 +27,8 @@ joints); ``closed-form``: the same loop on the thesis robot's dynamics in closed
 ``python``: the reference loop; ``auto``: the first of closed-form, compiled, python
 that applies."""
 
-_LAWS = {"PD": 0, "PDGravity": 1, "PID": 2, "ComputedTorque": 3}
+LAWS = {"PD": 0, "PDGravity": 1, "PID": 2, "ComputedTorque": 3}
+"""The laws the compiled loops run, by class name, and their index in the extension."""
 
 
 def extension():
@@ -47,7 +48,7 @@ def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str
 
     if extension() is None:
         return "the biped-pin-native extension is not installed (pip install ./native) or not built for this pin"
-    if type(controller).__name__ not in _LAWS or type(controller).__module__ not in (
+    if type(controller).__name__ not in LAWS or type(controller).__module__ not in (
             "biped_pin.control.classical", "biped_pin.control.computed_torque"):
         return f"the law {type(controller).__name__} has no compiled form (PD, PDGravity, PID, ComputedTorque do)"
     if type(bank) not in (MotorBank, IdealActuators):
@@ -151,7 +152,7 @@ def run_loop(links, controller, bank, drag: Array, t: Array, q_ref: Array, qd_re
     from biped_pin.sim.motor import IdealActuators
 
     ext = extension()
-    kind = _LAWS[type(controller).__name__]
+    kind = LAWS[type(controller).__name__]
     nv = links.nv
     zeros = np.zeros(nv)
     law_model = getattr(controller, "model", links)
@@ -166,7 +167,7 @@ def run_loop(links, controller, bank, drag: Array, t: Array, q_ref: Array, qd_re
     one = np.ones(nv)
     # Computed torque on the plant's own links reads its H(q) y + h(q, qd) off the closed form,
     # whose evaluation at the tick's state the first RK4 stage makes anyway.
-    law_closed_form = params is not None and kind == _LAWS["ComputedTorque"] and law_model == links
+    law_closed_form = params is not None and kind == LAWS["ComputedTorque"] and law_model == links
     return ext.simulate_welded(
         dynamics(links), f(bank.armature), params is not None, f(params if params is not None else np.zeros(0)),
         dynamics(law_model), kind, law_closed_form, f(kp * one), f(kv * one), f(ki * one),

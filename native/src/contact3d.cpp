@@ -23,6 +23,7 @@
 #include <string>
 
 #include "arrays.hpp"
+#include "mujoco_contact.hpp"
 #include "plan_reference.hpp"
 #include "wbc_law.hpp"
 
@@ -102,49 +103,11 @@ struct StateMap {
   }
 };
 
-// sole_wrenches of contact_forces.py: each sole's world force [N] and CoP [m] (NaN where it
-// does not press), the ZMP [m] ((0, 0, 0) where the ground would pull).
-void sole_wrenches(const mjModel *m, mjData *d, const int *geom_foot, double *F, double *cop, double *zmp) {
-  double M[6] = {0, 0, 0, 0, 0, 0}, force6[6];
-  for (int j = 0; j < 6; ++j) F[j] = 0.0;
-  for (int c = 0; c < d->ncon; ++c) {
-    const mjContact &con = d->contact[c];
-    const int g1 = geom_foot[con.geom1], g2 = geom_foot[con.geom2];
-    const int foot = (g1 == 0 || g2 == 0) ? 0 : (g1 == 1 || g2 == 1) ? 1 : -1;
-    if (foot < 0) continue;
-    mj_contactForce(m, d, c, force6);
-    double f[3];
-    for (int i = 0; i < 3; ++i)  // frame^T force: on geom2, world frame
-      f[i] = con.frame[i] * force6[0] + con.frame[3 + i] * force6[1] + con.frame[6 + i] * force6[2];
-    if (g1 == foot)
-      for (double &x : f) x = -x;
-    const double *r = con.pos;
-    for (int i = 0; i < 3; ++i) F[3 * foot + i] += f[i];
-    M[3 * foot] += r[1] * f[2] - r[2] * f[1];
-    M[3 * foot + 1] += r[2] * f[0] - r[0] * f[2];
-    M[3 * foot + 2] += r[0] * f[1] - r[1] * f[0];
-  }
-  for (int j = 0; j < 2; ++j) {
-    const double fz = F[3 * j + 2];
-    if (fz > 0) cop[3 * j] = -M[3 * j + 1] / fz, cop[3 * j + 1] = M[3 * j] / fz, cop[3 * j + 2] = 0.0;
-  }
-  const double Fz = F[2] + F[5];
-  zmp[0] = zmp[1] = zmp[2] = 0.0;
-  if (Fz > 0) zmp[0] = -(M[1] + M[4]) / Fz, zmp[1] = (M[0] + M[3]) / Fz;
-}
-
 // The Python loop's _control: the torque applied, then `substeps` MuJoCo steps; the
 // number of steps done at the first warning or non-finite acceleration (0: none).
 int steps(const mjModel *m, mjData *d, const Vec &tau, const int *act, int substeps) {
   for (long j = 0; j < tau.size(); ++j) d->ctrl[act[j]] = tau[j];
-  for (int j = 0; j < substeps; ++j) {
-    mj_step(m, d);
-    bool bad = false;
-    for (int w = 0; w < mjNWARNING; ++w) bad = bad || d->warning[w].number > 0;
-    for (int i = 0; i < m->nv && !bad; ++i) bad = !std::isfinite(d->qacc[i]);
-    if (bad) return j + 1;
-  }
-  return 0;
+  return biped_pin::advance(m, d, substeps);
 }
 
 }  // namespace
@@ -196,7 +159,7 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
     const int bad = steps(m, d, tau.cwiseMax(-effort).cwiseMin(effort), act.data(), substeps);
     if (bad) return nb::make_tuple(0, 1, s, bad, stand_force, law.failures());
     double cop[6], zmp[3];
-    sole_wrenches(m, d, geom_foot.data(), stand_force.data(), cop, zmp);
+    biped_pin::sole_wrenches(m, d, geom_foot.data(), stand_force.data(), cop, zmp);
     const double *F = stand_force.data();
     const double total = std::sqrt(std::pow(F[0] + F[3], 2) + std::pow(F[1] + F[4], 2) + std::pow(F[2] + F[5], 2));
     if (!(total <= standing_limit) || !(F[2] > 0.0) || !(F[5] > 0.0))
@@ -220,7 +183,7 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
     smap.to_pin(d, R, q, v);
     for (long c = 0; c < nq; ++c) Q.data()[j * nq + c] = q[c], Qr.data()[j * nq + c] = qr[c];
     for (long c = 0; c < nv; ++c) V.data()[j * nv + c] = v[c];
-    sole_wrenches(m, d, geom_foot.data(), F.data() + 6 * j, C.data() + 6 * j, Z.data() + 3 * j);
+    biped_pin::sole_wrenches(m, d, geom_foot.data(), F.data() + 6 * j, C.data() + 6 * j, Z.data() + 3 * j);
     if (push.shape(0) == 5) {
       const bool on = push.data()[0] <= t && t < push.data()[1];
       for (int c = 0; c < 3; ++c) d->xfrc_applied[6 * base + c] = on ? push.data()[2 + c] : 0.0;

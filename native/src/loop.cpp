@@ -27,6 +27,7 @@
 
 #include "arrays.hpp"
 #include "thesis_dynamics.hpp"
+#include "welded_law.hpp"
 
 namespace nb = nanobind;
 using Vec = Eigen::VectorXd;
@@ -60,7 +61,7 @@ void check_rows(const In2 &a, size_t n, long nv, const char *name) {
                                 ")");
 }
 
-enum Law { PD = 0, PD_GRAVITY = 1, PID = 2, COMPUTED_TORQUE = 3 };
+using biped_pin::COMPUTED_TORQUE;
 
 // simulate() of biped_pin/sim/welded.py with hold=True and integrator="rk4":
 // the law once per period, its voltages held over the period, (4.14) integrated.
@@ -122,11 +123,10 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
   {
     nb::gil_scoped_release release;
     Vec q = vec(q0_, nv, "q0"), qd = vec(qd0_, nv, "qd0");
-    Vec integral = Vec::Zero(nv), y(nv), tau(nv), em(nv), V(nv), u(nv);
+    Vec V(nv), u(nv);
     Mat7 H7;
     Vec7 h7;
-    bool have_prev = false;
-    double t_prev = 0.0;
+    biped_pin::WeldedLaw wl(law, law_model.model, kp, kv, ki, damp, ideal, rf, arm, inv, kbr, vmax, limited);
     const double dt = t[1] - t[0];
     const double h = 0.5 * dt, s = dt / 6.0;
 
@@ -139,35 +139,17 @@ nb::tuple simulate_welded(Dynamics &links, In1 armature_, bool closed_form, In1 
     for (size_t k = 0; k < n; ++k) {
       Eigen::Map<const Vec> qr(q_ref.data() + k * nv, nv), vr(qd_ref.data() + k * nv, nv),
           ar(qdd_ref.data() + k * nv, nv);
-      // The law, control/classical.py and control/computed_torque.py.
-      if (law == COMPUTED_TORQUE) {
-        y = ar - kv.cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.66)-(2.68)
-        if (law_closed_form) {  // (2.64) as H(q) y + h(q, qd), section 2.5's closed form
-          biped_pin_native::thesis_dynamics(q.data(), qd.data(), params, H7.data(), h7.data());
-          tau = H7 * y + h7 + damp.cwiseProduct(qd);
-        } else {
-          tau = pinocchio::rnea(law_model.model, law_model.data, q, qd, y) + damp.cwiseProduct(qd);  // (2.64)
-        }
+      // The law, control/classical.py and control/computed_torque.py, then the motor inverse
+      // (4.10) solved for V (sim/motor.py MotorBank.voltage) and the supply limit.
+      if (law_closed_form) {  // (2.64) as H(q) y + h(q, qd), section 2.5's closed form
+        wl.y = ar - kv.cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.66)-(2.68)
+        biped_pin_native::thesis_dynamics(q.data(), qd.data(), params, H7.data(), h7.data());
+        wl.tau = H7 * wl.y + h7 + damp.cwiseProduct(qd);
       } else {
-        tau = (-kv).cwiseProduct(qd - vr) - kp.cwiseProduct(q - qr);  // (2.71)
-        if (law == PD_GRAVITY)
-          tau = tau + pinocchio::computeGeneralizedGravity(law_model.model, law_model.data, q);  // (2.75)
-        if (law == PID) {  // (2.76), the integral by the rectangle rule
-          if (have_prev) integral = integral + (q - qr) * (t[k] - t_prev);
-          tau = tau - ki.cwiseProduct(integral);
-        }
-        have_prev = true;
-        t_prev = t[k];
+        wl.torque(t[k], q, qd, qr, vr, ar);
       }
-      // The motor inverse (4.10) solved for V (sim/motor.py MotorBank.voltage), then the supply limit.
-      if (ideal) {
-        V = tau;
-      } else {
-        em = tau + rf.cwiseProduct(qd);
-        if (law == COMPUTED_TORQUE) em = em + arm.cwiseProduct(y);
-        V = inv.cwiseProduct(em) + kbr.cwiseProduct(qd);
-        if (limited) V = V.cwiseMax(-vmax).cwiseMin(vmax);
-      }
+      wl.voltage(qd);
+      V = wl.V;
       Vec a1;
       if (law_closed_form) {  // the first stage at the tick's state: thesis_accel on the H, h just made
         u = gV.cwiseProduct(V) - drag.cwiseProduct(qd);
