@@ -1,4 +1,4 @@
-"""The MuJoCo contact plant (contact-3d) against MuJoCo's own stepping from Python.
+"""The MuJoCo contact plants (contact-3d, the thesis robot's contact-planar) against MuJoCo's own stepping from Python.
 
 Run from the project folder: .venv/bin/python benchmarks/bench_contact.py [--steps N]
 
@@ -17,6 +17,12 @@ For Talos's legs and G1 at their default gait (the whole-body QP with the DCM st
   solve the walk's own contacts tick by tick (no law in Python keeps a floating biped up by
   joint PD: replayed open loop with a PD round the logged joints, both robots fall within
   about 2 s, and a fallen robot has other contacts).
+
+For the thesis robot in ``contact-planar`` (4 steps under computed torque, Table 4.1's
+motors, ``ContactPlant``: compiled by default, ``engine="python"`` the reference) the
+baseline is the same kind: MuJoCo's state and controls as the Python loop gave them to
+``mj_step`` at each control period (recorded once), written into ``mjData``, a PD in Python
+added (or not: bare), ``mj_step(model, data, nstep=4)``.
 
 The baseline and the compiled rows run interleaved, ``--repeat`` times each (medians); the
 Python rows once. Ratios are against both baselines, measured in the same run.
@@ -118,6 +124,81 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
               f"  {t / base:6.2f}x the baseline, {t / bare:6.2f}x bare")
 
 
+def thesis_inputs(steps: int):
+    """The thesis walk's MuJoCo model and, per control period of its stand and walk, the
+    state and controls the Python loop handed to ``mj_step`` (recorded from one run)."""
+    from biped_pin.control.gains import thesis_controllers
+    from biped_pin.sim.contact import ContactPlant
+
+    robot = load_robot()
+    phases, _ = plan(robot, steps)
+    seen: list = []
+    step = ContactPlant._step
+
+    def spy(model, data, watch, substeps):
+        seen.append((model, data.qpos.copy(), data.qvel.copy(), data.ctrl.copy()))
+        return step(model, data, watch, substeps)
+
+    ContactPlant._step = staticmethod(spy)
+    try:
+        ContactPlant(engine="python").run(robot, phases, thesis_controllers(robot)["ct"], None, DT)
+    finally:
+        ContactPlant._step = staticmethod(step)
+    return robot, phases, seen[0][0], [s[1:] for s in seen]
+
+
+def thesis_baseline(model, data, seen, substeps: int, pd: bool) -> float:
+    """MuJoCo from Python over the thesis walk's periods (see the module docstring)."""
+    import mujoco
+
+    for i, (qpos, qvel, ctrl) in enumerate(seen):
+        data.qpos[:], data.qvel[:] = qpos, qvel
+        if pd:
+            nxt = seen[min(i + 1, len(seen) - 1)][0]
+            data.ctrl[:] = ctrl + KP * (nxt[3:] - data.qpos[3:]) - KV * data.qvel[3:]
+        else:
+            data.ctrl[:] = ctrl
+        mujoco.mj_step(model, data, nstep=substeps)
+    return len(seen) * DT
+
+
+def bench_thesis(steps: int, repeat: int) -> None:
+    """Print the thesis robot's rows (contact-planar)."""
+    import mujoco
+
+    from biped_pin.control.gains import thesis_controllers
+    from biped_pin.sim import native_planar
+    from biped_pin.sim.contact import SUBSTEPS, ContactPlant
+
+    robot, phases, model, seen = thesis_inputs(steps)
+    data = mujoco.MjData(model)
+    law = thesis_controllers(robot)["ct"]
+    timed = {"base": lambda: thesis_baseline(model, data, seen, SUBSTEPS, True),
+             "bare": lambda: thesis_baseline(model, data, seen, SUBSTEPS, False)}
+    compiled = native_planar.extension() is not None
+    if compiled:
+        timed["walk"] = lambda: walk(robot, steps, plant="contact-planar")
+        timed["loop"] = lambda: ContactPlant(engine="compiled").run(robot, phases, law, None, DT)
+    samples: dict[str, list[float]] = {k: [] for k in timed}
+    for _ in range(repeat):
+        for key, fn in timed.items():
+            samples[key].append(median_time(fn, 1))
+    base, bare = float(np.median(samples["base"])), float(np.median(samples["bare"]))
+    simulated = len(seen) * DT
+    rows = [] if not compiled else [("walk end to end, compiled loop (default)", float(np.median(samples["walk"]))),
+                                    ("the plant's loop alone, compiled", float(np.median(samples["loop"])))]
+    rows.append(("walk end to end, Python loop", median_time(
+        lambda: walk(robot, steps, plant=ContactPlant(engine="python")), 1)))
+    rows.append(("the plant's loop alone, Python loop", median_time(
+        lambda: ContactPlant(engine="python").run(robot, phases, law, None, DT), 1)))
+    rows.append(("MuJoCo from Python: PD in Python, mj_step x4 per period (baseline)", base))
+    rows.append(("MuJoCo from Python: the walk's controls only, mj_step x4 (bare)", bare))
+    print(f"\nbiped7 (the thesis robot), contact-planar, computed torque: {simulated:.2f} s simulated (stand and walk)")
+    for what, t in rows:
+        print(f"  {what:<70}: median {t * 1e3:8.1f} ms  ({t / simulated * 1e3:6.2f} ms per simulated s)"
+              f"  {t / base:6.2f}x the baseline, {t / bare:6.2f}x bare")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=4, help="steps of each walk (default 4)")
@@ -131,6 +212,7 @@ def main() -> None:
     print(f"machine: {platform.machine()} {platform.processor() or ''}, CPython {platform.python_version()}, "
           f"pinocchio {pin.__version__}, mujoco {mujoco.__version__}, compiled contact plant "
           f"{'yes' if compiled else 'no'}; {args.steps} steps, 1 kHz control, 4 MuJoCo steps per period")
+    bench_thesis(args.steps, args.repeat)
     for name in ("talos_legs", "g1"):
         bench(name, args.steps, args.repeat, compiled)
 
