@@ -111,7 +111,14 @@ def main() -> None:
     refs, jt = thesis_step(robot)
     compiled = native.extension() is not None
     rows = []  # (name, median [s], simulated [s])
-    te = median_time(lambda: walk(robot, 4), 5)
+    mj = mujoco_runner(jt)
+    tm = None
+    if mj is not None:  # the end-to-end walk and MuJoCo interleaved: a slower spell hits both alike
+        pairs = [(median_time(lambda: walk(robot, 4), 1), median_time(lambda: mj(5), 1)) for _ in range(7)]
+        te, tm = (float(np.median([p[i] for p in pairs])) for i in (0, 1))
+        ratios = sorted(p[0] / p[1] for p in pairs)
+    else:
+        te = median_time(lambda: walk(robot, 4), 5)
     rows.append(("walk(load_robot(), 4) end to end (plan, IK, sim, log), 10 s", te, 10.0))
     tep = median_time(lambda: walk(robot, 4, plant=WeldedPlant("python")), 3)
     rows.append(("the same walk, Python loop (engine='python')", tep, 10.0))
@@ -125,10 +132,7 @@ def main() -> None:
         print("the biped-pin-native extension is not installed: no compiled rows (pip install ./native)")
     tp = median_time(lambda: ours(robot, jt, 5, "python"), 3)
     rows.append(("simulation loop alone, Python reference: five 2 s steps (10 s)", tp, 10.0))
-    mj = mujoco_runner(jt)
-    tm = None
     if mj is not None:
-        tm = median_time(lambda: mj(5), 3)
         rows.append(("MuJoCo mj_step RK4, the same law from Python, 10 s", tm, 10.0))
         print(f"MuJoCo run tracks the references: final joint error {mj(1):.1e} rad")
     tn = median_time(lambda: naive(robot, refs, jt, 1), 3)
@@ -141,7 +145,8 @@ def main() -> None:
         print(f"{name:<66}: median {t * 1e3:8.1f} ms  ({t / sim * 1e3:7.2f} ms per simulated s, "
               f"{(t / sim) / ref:6.3f} x {what})")
     if tm is not None:
-        print(f"end to end / MuJoCo-from-Python, the same 10 s: {te / tm:.3f} (issue target 0.5)")
+        print(f"end to end / MuJoCo-from-Python, the same 10 s: {te / tm:.3f} (issue 25's target 0.25); "
+              f"per interleaved pair {ratios[0]:.3f} to {ratios[-1]:.3f}")
         if tc is not None and tcf is not None:
             print(f"compiled simulation loop / MuJoCo-from-Python: closed form {tcf / tm:.3f}, ABA {tc / tm:.3f} "
                   "(issue target 0.25)")
