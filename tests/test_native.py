@@ -151,6 +151,43 @@ def test_computed_torque_on_another_model_keeps_its_own_dynamics_in_the_closed_f
     assert np.abs(right.tau - out.tau).max() > 0.1  # the heavier torso does change the torques [N m]
 
 
+def test_a_model_given_its_own_armature_keeps_computed_torque_s_rnea_in_the_closed_form_loop(robot, step):
+    """The closed form's H(q) is the links' alone; Pinocchio's RNEA adds a model's own
+    armature. A probe set it in place and the closed-form loop's computed torque left it out
+    (3.3e-4 rad off the Python loop over 2 steps)."""
+    from biped_pin.control.gains import thesis_controllers
+
+    m = robot.model
+    before = m.armature.copy()
+    try:
+        m.armature = np.full(7, 0.02)
+        law = thesis_controllers(robot)["ct"]
+        ref = simulate_step(robot, step, law, engine="python")
+        out = simulate_step(robot, step, law, engine="closed-form")
+    finally:
+        m.armature = before
+    d = _relative(ref, out, ("q", "qd", "qdd", "tau", "voltage"))
+    assert max(d.values()) <= TOL, d
+
+
+def test_what_the_compiled_loops_do_not_model_runs_in_python(robot, step):
+    """Ideal actuators with a torque limit (the compiled loops never clip them), and a
+    computed torque told not to compensate the motors' inertia: "compiled" refuses each with
+    the reason, "auto" runs the Python loop (the same walk as engine="python")."""
+    limited = IdealActuators()
+    limited.v_max = np.full(7, 5.0)
+    plain = ComputedTorque(robot.model, 900.0, 60.0)
+    plain.compensates_motor_inertia = False
+    for law, bank, match in ((PD(np.full(7, 400.0), np.full(7, 40.0)), limited, "torque limit"),
+                             (plain, MotorBank(), "compensates_motor_inertia")):
+        with pytest.raises(InvalidParameter, match=match):
+            simulate_step(robot, step, law, bank, engine="compiled")
+        auto = simulate_step(robot, step, law, bank, engine="auto")
+        ref = simulate_step(robot, step, law, bank, engine="python")
+        assert np.array_equal(auto.q, ref.q)
+    assert np.abs(simulate_step(robot, step, PD(np.full(7, 400.0), np.full(7, 40.0)), limited).tau).max() <= 5.0
+
+
 def test_a_model_changed_in_place_is_not_served_from_the_cache(robot, step):
     law = PD(np.full(7, 400.0), np.full(7, 40.0))
     m = robot.model

@@ -7,8 +7,6 @@ their runs are compared to 1e-12 of each signal's largest magnitude, over the pl
 whole run (every sample, before any verdict cuts the log).
 """
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -44,9 +42,10 @@ def runs(robot, n_steps, law="ct", gait=None, motors=None, **plant):
     phases, _ = plan(robot, n_steps, gait)
     out = {}
     for engine in ("python", "compiled"):
-        done = []
+        done: list[tuple[int, int]] = []
         out[engine] = ContactPlant(engine=engine, **plant).run(
-            robot, phases, thesis_controllers(robot, motors)[law], motors, 1e-3, lambda i, n: done.append((i, n)))
+            robot, phases, thesis_controllers(robot, motors)[law], motors, 1e-3,
+            lambda i, n, done=done: done.append((i, n)))
         out[engine + " progress"] = done
     return out
 
@@ -120,3 +119,30 @@ def test_the_engine_is_checked_and_a_law_without_a_compiled_form_runs_in_python(
         native_planar.resolve("compiled", law, MotorBank())
     assert native_planar.resolve("auto", law, MotorBank()) == "python"
     assert native_planar.resolve("auto", thesis_controllers(thesis)["ct"], MotorBank()) == "compiled"
+
+
+@pytest.mark.parametrize("engine", ["python", "compiled"])
+def test_the_sweep_runs_the_thesis_contact_plant_s_loop_its_engine_names(engine, monkeypatch):
+    """``engine`` in a sweep reaches the thesis robot's contact plant (a probe found the
+    compiled loop run whatever the sample said)."""
+    pytest.importorskip("pandas")
+    from biped_pin import sweep
+
+    calls = []
+    run = native_planar.run
+    monkeypatch.setattr(native_planar, "run", lambda *a, **k: calls.append(1) or run(*a, **k))
+    table = sweep([{"engine": engine}], executor="serial", progress=False,
+                  fixed={"plant": "contact-planar", "n_steps": 1, "controller": "pdg", "judge": "sagittal"})
+    assert list(table["verdict"]) == ["walks"]
+    assert len(calls) == (engine == "compiled")
+
+
+@pytest.mark.parametrize("settle", [float("nan"), float("inf"), -0.2, 1e9, True, "0.5"])
+def test_a_stand_that_is_not_a_duration_is_refused(settle):
+    with pytest.raises(InvalidParameter, match="settle"):
+        ContactPlant(settle=settle)
+
+
+def test_a_push_with_a_plant_object_says_where_it_goes(thesis):
+    with pytest.raises(InvalidParameter, match=r"ContactPlant\(push=\.\.\.\)"):
+        walk(thesis, 1, plant=ContactPlant(), push=(0.5, 0.6, (10.0, 0.0, 0.0)))

@@ -33,7 +33,7 @@ from biped_pin.errors import InvalidParameter, ModelLoadError
 from biped_pin.sim.contact_forces import sole_wrenches
 from biped_pin.sim.motor import MotorBank
 from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
-from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
+from biped_pin.sim.mujoco_watch import Watch, check_settle, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 from biped_pin.sim.push import check_push
 
@@ -96,7 +96,7 @@ class ContactPlant:
             raise InvalidParameter(f"mode = {mode!r}, expected 'planar' or '3d'")
         if not (isinstance(friction, (int, float)) and np.isfinite(friction) and friction > 0):
             raise InvalidParameter(f"friction = {friction!r}, expected a finite number > 0")
-        self.mode, self.friction, self.settle = mode, float(friction), float(settle)
+        self.mode, self.friction, self.settle = mode, float(friction), check_settle(settle)
         if not set(touching) <= {"right", "left"}:
             raise InvalidParameter(f"touching = {touching!r}, expected 'right' and/or 'left'")
         self.touching = tuple(touching)
@@ -250,18 +250,19 @@ class ContactPlant:
         from biped_pin.sim import native_planar
         from biped_pin.sim.mujoco_watch import STANDING_FORCE
 
+        out, base, sole_f, sole_cop, zmp, time, which, mirrored = buffers
         weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
         (k, kind, tick, done, force, *arrays), ticks = native_planar.run(
-            biped.model, model, data, controller, bank, phases, feet, site, *roots, self.substeps, self.settle, dt,
-            STANDING_FORCE * weight, start, torso, self.push, progress)
+            biped.model, model, data, controller, bank, phases, feet, site, roots[0], roots[1], self.substeps,
+            self.settle, dt, STANDING_FORCE * weight, start, torso, self.push, progress)
         if kind in (1, 2):  # while standing: the one-sample log of the start
             at = -self.settle + (tick + 1) * dt
             if kind == 1:
-                failure = (at - dt + done * dt / self.substeps, watch.check(data) or "a non-finite acceleration")
+                when, what = at - dt + done * dt / self.substeps, watch.check(data) or "a non-finite acceleration"
             else:
-                failure = (at, standing_trouble(force, (0,), weight))
-            return self._cut(*buffers, 1, bank, (failure[0], f"while standing before the walk: {failure[1]}"))
-        out, base, sole_f, sole_cop, zmp, time, which, mirrored = buffers
+                when, what = at, str(standing_trouble(force, (0,), weight))
+            return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, 1, bank,
+                             (when, f"while standing before the walk: {what}"))
         for key, a in zip(("q", "qd", "qdd", "q_ref", "voltage"), arrays[:5]):
             out[key][:k] = a[:k]
         for buf, a in zip((base, sole_f, sole_cop, zmp), arrays[5:]):
@@ -269,7 +270,7 @@ class ContactPlant:
         time[:k], which[:k], mirrored[:k] = ticks[0][:k], ticks[1][:k], ticks[2][:k]
         bad = None if kind == 0 else (time[k - 1] + done * dt / self.substeps,
                                       watch.check(data) or "a non-finite acceleration")
-        return self._cut(*buffers, k, bank, bad)
+        return self._cut(out, base, sole_f, sole_cop, zmp, time, which, mirrored, k, bank, bad)
 
     @staticmethod
     def _command(controller: Controller, bank: MotorBank, t: float, q: Array, qd: Array, r) -> Array:

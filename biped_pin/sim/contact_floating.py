@@ -28,13 +28,12 @@ from numpy.typing import NDArray
 
 from biped_pin.errors import InvalidParameter, ModelLoadError
 from biped_pin.sim.mujoco_model import CONTACT_SOLIMP, CONTACT_SOLREF, mjcf
-from biped_pin.sim.mujoco_watch import Watch, contact_parameters, press_to_floor, standing_trouble
+from biped_pin.sim.mujoco_watch import MAX_SETTLE, Watch, contact_parameters, press_to_floor, standing_trouble
 from biped_pin.sim.plant import PlannedPhase, PlantRun, Progress
 from biped_pin.sim.push import check_push
 
 Array = NDArray[np.float64]
 SUBSTEPS = 4  # MuJoCo steps per control period by default (250 us at 1 kHz)
-MAX_SETTLE = 600.0  # [s] the longest stand before a walk
 FLOATING_LAWS = {"ct": "ct", "computed torque": "ct", "wbc": "wbc", "whole-body QP + DCM": "wbc"}
 """The laws a floating robot walks under here, by name: contact-consistent computed torque
 (:mod:`biped_pin.control.whole_body`), or the torque-limited whole-body QP with the DCM

@@ -38,6 +38,9 @@ def get_plant(plant: str | Plant, base: str, friction: float = 1.0, push=None, k
         InvalidParameter: An unknown name, a plant for another base model, or a push for a
             plant that cannot take one.
     """
+    if push is not None and not isinstance(plant, str) and hasattr(plant, "push"):
+        raise InvalidParameter(f"a push with a plant object ({type(plant).__name__}): give the plant its own "
+                               f"({type(plant).__name__}(push=...)), or name the plant ({' or '.join(CONTACT_PLANTS)})")
     if push is not None and not (isinstance(plant, str) and plant in CONTACT_PLANTS):
         raise InvalidParameter(f"a push needs a MuJoCo contact plant ({' or '.join(CONTACT_PLANTS)}), not "
                                f"{plant!r}: the held plants keep the feet on the floor whatever the force")

@@ -72,6 +72,25 @@ class Watch:
         return f"MuJoCo {name} ({meaning}, index {w.lastinfo}{also}{text})"
 
 
+MAX_SETTLE = 600.0
+"""[s] The longest stand before a walk."""
+
+
+def check_settle(settle) -> float:
+    """A MuJoCo plant's stand before the walk [s], checked: a finite number from 0 to
+    :data:`MAX_SETTLE`.
+
+    Raises:
+        InvalidParameter: Anything else.
+    """
+    from biped_pin.errors import InvalidParameter
+
+    if isinstance(settle, bool) or not isinstance(settle, (int, float)) or not np.isfinite(settle) \
+            or not 0 <= settle <= MAX_SETTLE:
+        raise InvalidParameter(f"settle = {settle!r} s, expected a finite number >= 0 and <= {MAX_SETTLE:g}")
+    return float(settle)
+
+
 STANDING_FORCE = 10.0
 """A standing robot whose ground force passes this many times its weight has blown up
 (the verdict's default ``Criteria.ground_force``)."""
@@ -145,4 +164,5 @@ def press_to_floor(model, data, height: int, vertical: int, ctrl: np.ndarray | N
     return hi
 
 
-__all__ = ["STANDING_FORCE", "WARNING_NAMES", "Watch", "contact_parameters", "press_to_floor", "standing_trouble"]
+__all__ = ["MAX_SETTLE", "STANDING_FORCE", "WARNING_NAMES", "Watch", "check_settle", "contact_parameters",
+           "press_to_floor", "standing_trouble"]

@@ -53,6 +53,11 @@ def why_not(controller, bank, integrator: str, hold: bool, sampled: bool) -> str
         return f"the law {type(controller).__name__} has no compiled form (PD, PDGravity, PID, ComputedTorque do)"
     if type(bank) not in (MotorBank, IdealActuators):
         return f"the actuators {type(bank).__name__} have no compiled form (MotorBank, IdealActuators do)"
+    if type(bank) is IdealActuators and np.isfinite(np.asarray(bank.v_max, dtype=float)).any():
+        return "ideal actuators with a torque limit (v_max) have no compiled form"
+    if bool(controller.compensates_motor_inertia) != (type(controller).__name__ == "ComputedTorque"):
+        return (f"the law {type(controller).__name__} with compensates_motor_inertia = "
+                f"{controller.compensates_motor_inertia!r} has no compiled form")
     if integrator != "rk4" or not hold or not sampled:
         return "the compiled loop integrates sampled references by RK4 with the law's output held"
     return None
@@ -167,7 +172,9 @@ def run_loop(links, controller, bank, drag: Array, t: Array, q_ref: Array, qd_re
     one = np.ones(nv)
     # Computed torque on the plant's own links reads its H(q) y + h(q, qd) off the closed form,
     # whose evaluation at the tick's state the first RK4 stage makes anyway.
-    law_closed_form = params is not None and kind == LAWS["ComputedTorque"] and law_model == links
+    # (The closed form's H is the links' alone: a model given its own armature keeps RNEA.)
+    law_closed_form = params is not None and kind == LAWS["ComputedTorque"] and law_model == links \
+        and not np.any(np.asarray(links.armature))
     return ext.simulate_welded(
         dynamics(links), f(bank.armature), params is not None, f(params if params is not None else np.zeros(0)),
         dynamics(law_model), kind, law_closed_form, f(kp * one), f(kv * one), f(ki * one),
@@ -189,7 +196,8 @@ def frame_kinematics(model, Q: Array, frames: list[int]) -> tuple[Array, Array]:
     return extension().frame_kinematics(dynamics(model), np.ascontiguousarray(Q, dtype=float), [int(f) for f in frames])
 
 
-def welded_kinematics(model, Q: Array, base_placement: Array, mirrored: NDArray[np.bool_], layout) -> tuple[Array, Array, Array]:
+def welded_kinematics(model, Q: Array, base_placement: Array, mirrored: NDArray[np.bool_],
+                      layout) -> tuple[Array, Array, Array]:
     """The thesis robot's log kinematics in the world, compiled: CoM (N, 3), landmarks in
     their physical order (N, 10, 3) [m] and soles (N, 2, 4, 4), from the model's frames of
     ``layout`` (:func:`biped_pin.kinematics.change_of_base.landmark_layout`), each sample's

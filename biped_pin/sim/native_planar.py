@@ -69,8 +69,9 @@ def run(links, model, data, controller, bank, phases: Sequence, feet: Sequence[s
         nroot: int, nvroot: int, substeps: int, settle: float, dt: float, standing_limit: float, hold: Array,
         torso: int, push, progress) -> tuple:
     """The compiled stand and walk on ``model`` and ``data`` (MuJoCo's, loaded and pressed to
-    the floor), the law on its own model (``links``, the robot's, for a law without one): (samples logged, failure kind (0 none, 1 a MuJoCo warning while standing, 2
-    standing trouble, 3 a MuJoCo warning in the walk), the tick it happened at, the MuJoCo
+    the floor), the law on its own model (``links``, the robot's, for a law without one):
+    (samples logged, failure kind (0 none, 1 a MuJoCo warning while standing, 2 standing
+    trouble, 3 a MuJoCo warning in the walk), the tick it happened at, the MuJoCo
     steps done in it, the soles' forces at standing trouble (2, 3) [N], then the log: q, qd,
     qdd, q_ref, V, base (N, 4, 4), sole force, sole CoP, ZMP) and the walk's ticks (time [s],
     phase, left stance) as ContactPlant's loop takes them (each phase's samples, the first
@@ -87,8 +88,11 @@ def run(links, model, data, controller, bank, phases: Sequence, feet: Sequence[s
         n = ref.time[s].size
         t_log.append(ph.start + ref.time[s])
         t_law.append(ref.time[s])
-        qr.append(ref.q[s]), vr.append(ref.qd[s]), ar.append(ref.qdd[s])
-        which.append(np.full(n, i)), left.append(np.full(n, ph.frame_leg == "left"))
+        qr.append(ref.q[s])
+        vr.append(ref.qd[s])
+        ar.append(ref.qdd[s])
+        which.append(np.full(n, i))
+        left.append(np.full(n, ph.frame_leg == "left"))
         blended = ph.kind == "ds" and ph.stance is not None
         bt.append(ref.time[s] - ref.time[0] if blended else np.zeros(n))
         bT.append(np.full(n, float(ref.time[-1] - ref.time[0]) if blended else -1.0))
@@ -104,7 +108,8 @@ def run(links, model, data, controller, bank, phases: Sequence, feet: Sequence[s
     push_row = np.zeros(0) if push is None else np.array([push[0], push[1], *push[2]], dtype=float)
     ticks = (np.concatenate(t_log), np.concatenate(which), np.concatenate(left))
     return extension().simulate_contact_planar(
-        getattr(controller, "model", links).saveToString(), model._address, data._address, kind, f(controller.kp * one), f(controller.kv * one),
+        getattr(controller, "model", links).saveToString(), model._address, data._address, kind,
+        f(controller.kp * one), f(controller.kv * one),
         f(getattr(controller, "ki", 0.0) * one), f(getattr(controller, "damping", 0.0) * one), ideal, f(rf),
         f(bank.armature), f(inv), f(kbr), f(bank.v_max), bool(np.isfinite(bank.v_max).any()), f(gV),
         f(ticks[0]), f(np.concatenate(t_law)), f(np.concatenate(qr)), f(np.concatenate(vr)),

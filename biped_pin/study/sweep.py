@@ -106,6 +106,12 @@ def run_sample(sample: Mapping[str, Any]) -> dict[str, Any]:
 
             plant = ConstrainedPlant(friction=float(sample.get("friction", 1.0)), engine=str(sample["engine"]))
         push, k_dcm = push_value(sample), None if "k_dcm" not in sample else float(sample["k_dcm"])
+        if "engine" in sample and robot.base == "welded" and plant in ("contact-planar", "contact-3d"):
+            from biped_pin.sim.contact import ContactPlant
+
+            plant = ContactPlant(str(plant).split("-")[1], float(sample.get("friction", 1.0)), push=push,
+                                 engine=str(sample["engine"]))  # the thesis robot's loop: compiled or Python
+            push = None  # the plant's own
         if "engine" in sample and robot.base == "floating" and plant == "contact-3d":
             from biped_pin.sim.contact_floating import FloatingContactPlant
 
