@@ -74,7 +74,7 @@ class ContactPlant:
         solref, solimp: MuJoCo's contact parameters of the soles and the floor
             (:data:`~biped_pin.sim.mujoco_model.CONTACT_SOLREF`, ``CONTACT_SOLIMP``).
         engine: ``"compiled"`` (:mod:`biped_pin.sim.native_planar`: the loop in C++, the
-            thesis's four laws with Table 4.1's motors or ideal actuators), ``"python"`` (the
+            thesis's four laws with Table 4.1's motors or unlimited ideal actuators), ``"python"`` (the
             reference loop) or ``"auto"`` (compiled where it applies).
     """
 
