@@ -287,7 +287,7 @@ def test_the_welded_logs_world_kinematics_compiled_are_the_numpy_references(robo
     record.py's numpy composition, on a walk's run (both stances, so the mirrored mapping
     and the left-stance order are used) with bases moved and turned and a diverged sample."""
     from biped_pin.gait.engine import plan
-    from biped_pin.gait.record import _welded_kinematics
+    from biped_pin.gait.record import welded_kinematics
 
     phases, _ = plan(robot, 2)
     run = WeldedPlant().run(robot, phases, ComputedTorque(robot.model, 1e4, 200.0), MotorBank(), 1e-3)
@@ -296,8 +296,8 @@ def test_the_welded_logs_world_kinematics_compiled_are_the_numpy_references(robo
     for k in rng.choice(run.time.size, 50, replace=False):  # bases anywhere, turned about any axis
         run.base_placement[k] = pin.SE3.Random().homogeneous
     run.q[11] = np.nan
-    ref = _welded_kinematics(robot, run, compiled=False)
-    out = _welded_kinematics(robot, run, compiled=True)
+    ref = welded_kinematics(robot, run, compiled=False)
+    out = welded_kinematics(robot, run, compiled=True)
     for name, a, b in zip(("com", "soles", "landmarks"), ref[:3], out[:3]):
         assert a.shape == b.shape, name
         assert np.array_equal(np.isnan(a), np.isnan(b)), name

@@ -26,7 +26,7 @@ from biped_pin.sim.plant import PlannedPhase, PlantRun, world_points
 Array = NDArray[np.float64]
 
 
-def _welded_kinematics(robot, run: PlantRun, compiled: bool | None = None) -> tuple[Array, Array, Array, list[str]]:
+def welded_kinematics(robot, run: PlantRun, compiled: bool | None = None) -> tuple[Array, Array, Array, list[str]]:
     """CoM (N, 3), soles (N, 2, 4, 4), landmarks (N, L, 3) of the thesis robot, world frame:
     the model's points per sample, mapped to the world in one batch (mirrored in left stance).
 
@@ -136,7 +136,7 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
     robot on a stand, :mod:`biped_pin.ident.excitation`), whose verdict is what a floor would say.
     """
     if biped.base == "welded":
-        com, soles, lms, names = _welded_kinematics(biped, run)
+        com, soles, lms, names = welded_kinematics(biped, run)
     else:
         com, soles, lms, names = floating_kinematics(biped, run)
     idx = run.step_index
@@ -180,4 +180,4 @@ def until(log: WalkLog, time: float) -> WalkLog:
     return replace(log, **per_sample, transitions=log.transitions[log.transitions[:, 0] <= time])
 
 
-__all__ = ["CONTACT_FORCE", "build_log", "support_margins", "until"]
+__all__ = ["CONTACT_FORCE", "build_log", "floating_kinematics", "support_margins", "until", "welded_kinematics"]
