@@ -102,23 +102,33 @@ def bench(name: str, steps: int, repeat: int, compiled: bool) -> None:
     if compiled:
         timed["walk"] = lambda: walk(robot, steps)
         timed["loop"] = lambda: FloatingContactPlant(engine="compiled").run(robot, phases, "wbc", None, DT)
+    medians = interleaved(timed, repeat)  # (the baseline's runs set the simulated time, out[0])
+    report(f"{name}: {out[0]:.2f} s simulated (stand and walk), {run.time.size} walk ticks", out[0],
+           medians, lambda: walk(robot, steps, plant=FloatingContactPlant(engine="python")),
+           lambda: FloatingContactPlant(engine="python").run(robot, phases, "wbc", None, DT), "torque")
+
+
+def interleaved(timed: dict, repeat: int) -> dict[str, float]:
+    """Each row's median over ``repeat`` rounds, the rows interleaved in each round, so that a
+    slower spell of the machine hits every row alike."""
     samples: dict[str, list[float]] = {k: [] for k in timed}
-    for _ in range(repeat):  # interleaved, so that a slower spell of the machine hits every row alike
+    for _ in range(repeat):
         for key, fn in timed.items():
             samples[key].append(median_time(fn, 1))
-    base, bare = float(np.median(samples["base"])), float(np.median(samples["bare"]))
-    simulated = out[0]
-    rows = []
-    if compiled:
-        rows.append(("walk end to end, compiled loop (default)", float(np.median(samples["walk"]))))
-        rows.append(("the plant's loop alone, compiled", float(np.median(samples["loop"]))))
-    rows.append(("walk end to end, Python loop",
-                 median_time(lambda: walk(robot, steps, plant=FloatingContactPlant(engine="python")), 1)))
-    rows.append(("the plant's loop alone, Python loop",
-                 median_time(lambda: FloatingContactPlant(engine="python").run(robot, phases, "wbc", None, DT), 1)))
+    return {k: float(np.median(v)) for k, v in samples.items()}
+
+
+def report(title: str, simulated: float, medians: dict[str, float], walk_python, loop_python, applied: str) -> None:
+    """Print a robot's rows: the compiled ones (where ``medians`` has them), the Python loop's
+    (timed once here), the baselines, each against both baselines."""
+    base, bare = medians["base"], medians["bare"]
+    rows = [(what, medians[key]) for key, what in (("walk", "walk end to end, compiled loop (default)"),
+                                                   ("loop", "the plant's loop alone, compiled")) if key in medians]
+    rows.append(("walk end to end, Python loop", median_time(walk_python, 1)))
+    rows.append(("the plant's loop alone, Python loop", median_time(loop_python, 1)))
     rows.append(("MuJoCo from Python: PD in Python, mj_step x4 per period (baseline)", base))
-    rows.append(("MuJoCo from Python: the walk's torque only, mj_step x4 (bare)", bare))
-    print(f"\n{name}: {simulated:.2f} s simulated (stand and walk), {run.time.size} walk ticks")
+    rows.append((f"MuJoCo from Python: the walk's {applied} only, mj_step x4 (bare)", bare))
+    print(f"\n{title}")
     for what, t in rows:
         print(f"  {what:<70}: median {t * 1e3:8.1f} ms  ({t / simulated * 1e3:6.2f} ms per simulated s)"
               f"  {t / base:6.2f}x the baseline, {t / bare:6.2f}x bare")
@@ -179,24 +189,10 @@ def bench_thesis(steps: int, repeat: int) -> None:
     if compiled:
         timed["walk"] = lambda: walk(robot, steps, plant="contact-planar")
         timed["loop"] = lambda: ContactPlant(engine="compiled").run(robot, phases, law, None, DT)
-    samples: dict[str, list[float]] = {k: [] for k in timed}
-    for _ in range(repeat):
-        for key, fn in timed.items():
-            samples[key].append(median_time(fn, 1))
-    base, bare = float(np.median(samples["base"])), float(np.median(samples["bare"]))
     simulated = len(seen) * DT
-    rows = [] if not compiled else [("walk end to end, compiled loop (default)", float(np.median(samples["walk"]))),
-                                    ("the plant's loop alone, compiled", float(np.median(samples["loop"])))]
-    rows.append(("walk end to end, Python loop", median_time(
-        lambda: walk(robot, steps, plant=ContactPlant(engine="python")), 1)))
-    rows.append(("the plant's loop alone, Python loop", median_time(
-        lambda: ContactPlant(engine="python").run(robot, phases, law, None, DT), 1)))
-    rows.append(("MuJoCo from Python: PD in Python, mj_step x4 per period (baseline)", base))
-    rows.append(("MuJoCo from Python: the walk's controls only, mj_step x4 (bare)", bare))
-    print(f"\nbiped7 (the thesis robot), contact-planar, computed torque: {simulated:.2f} s simulated (stand and walk)")
-    for what, t in rows:
-        print(f"  {what:<70}: median {t * 1e3:8.1f} ms  ({t / simulated * 1e3:6.2f} ms per simulated s)"
-              f"  {t / base:6.2f}x the baseline, {t / bare:6.2f}x bare")
+    report(f"biped7 (the thesis robot), contact-planar, computed torque: {simulated:.2f} s simulated (stand and walk)",
+           simulated, interleaved(timed, repeat), lambda: walk(robot, steps, plant=ContactPlant(engine="python")),
+           lambda: ContactPlant(engine="python").run(robot, phases, law, None, DT), "controls")
 
 
 def main() -> None:

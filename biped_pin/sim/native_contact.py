@@ -26,20 +26,40 @@ ENGINES = ("auto", "compiled", "python")
 ``auto``: the compiled one where the extension is installed and the law is ``"wbc"``."""
 
 
-def extension():
-    """The extension's contact module, or None when it is not installed or was built for
-    another Pinocchio or MuJoCo than the ones installed.
+def mujoco_module(name: str):
+    """The extension's MuJoCo module ``name`` (``"contact3d"``, ``"contactplanar"``), or None when
+    it is not installed or was built for another Pinocchio or MuJoCo than the ones installed.
     """
+    import importlib
+
     import mujoco  # first: the extension links to the libmujoco this loads
     import pinocchio as pin  # and to this libpinocchio
 
     try:
-        from biped_pin_native import contact3d
+        module = importlib.import_module(f"biped_pin_native.{name}")
     except ImportError:
         return None
-    if contact3d.PIN_VERSION != pin.__version__ or contact3d.MUJOCO_VERSION != mujoco.mj_version():
+    if module.PIN_VERSION != pin.__version__ or module.MUJOCO_VERSION != mujoco.mj_version():
         return None
-    return contact3d
+    return module
+
+
+def extension():
+    """The extension's contact module (:func:`mujoco_module` ``"contact3d"``), or None."""
+    return mujoco_module("contact3d")
+
+
+def choose(engine: str, reason: str | None) -> str:
+    """``"compiled"``, or ``"python"`` where the compiled loop cannot run for ``reason``.
+
+    Raises:
+        InvalidParameter: ``engine = "compiled"`` with a reason.
+    """
+    if reason is None:
+        return "compiled"
+    if engine == "compiled":
+        raise InvalidParameter(f"engine = 'compiled': {reason}")
+    return "python"
 
 
 def resolve(engine: str, law: str) -> str:
@@ -58,11 +78,7 @@ def resolve(engine: str, law: str) -> str:
     elif extension() is None:
         reason = ("the biped-pin-native extension is not installed (pip install ./native) or not built for this "
                   "pin and mujoco")
-    if reason is not None:
-        if engine == "compiled":
-            raise InvalidParameter(f"engine = 'compiled': {reason}")
-        return "python"
-    return "compiled"
+    return choose(engine, reason)
 
 
 def law_parameters(law) -> dict:
@@ -118,4 +134,4 @@ def run(pin_model, model, data, law, times: Array, plan, which: Array, starts: A
     return extension().simulate_contact3d(*args)
 
 
-__all__ = ["ENGINES", "extension", "law_parameters", "resolve", "run"]
+__all__ = ["ENGINES", "choose", "extension", "law_parameters", "mujoco_module", "resolve", "run"]

@@ -28,19 +28,12 @@ actuators); ``python``: the reference loop; ``auto``: the compiled one where it 
 
 
 def extension():
-    """The extension's module, or None when it is not installed or was built for another
-    Pinocchio or MuJoCo than the ones installed.
+    """The extension's module for this plant (``contactplanar``), or None when it is not
+    installed or was built for another Pinocchio or MuJoCo than the ones installed.
     """
-    import mujoco  # first: the extension links to the libmujoco this loads
-    import pinocchio as pin  # and to this libpinocchio
+    from biped_pin.sim.native_contact import mujoco_module
 
-    try:
-        from biped_pin_native import contactplanar
-    except ImportError:
-        return None
-    if contactplanar.PIN_VERSION != pin.__version__ or contactplanar.MUJOCO_VERSION != mujoco.mj_version():
-        return None
-    return contactplanar
+    return mujoco_module("contactplanar")
 
 
 def resolve(engine: str, controller, bank) -> str:
@@ -50,6 +43,7 @@ def resolve(engine: str, controller, bank) -> str:
         InvalidParameter: an unknown engine, or ``"compiled"`` where it cannot run, saying why.
     """
     from biped_pin.sim import native
+    from biped_pin.sim.native_contact import choose
 
     if engine not in ENGINES:
         raise InvalidParameter(f"engine = {engine!r}, expected one of {ENGINES} for the thesis robot's contact plant")
@@ -58,11 +52,7 @@ def resolve(engine: str, controller, bank) -> str:
     reason = native.why_not(controller, bank, "rk4", True, True)
     if reason is None and extension() is None:
         reason = "the biped-pin-native extension is not installed or not built for this pin and mujoco"
-    if reason is not None:
-        if engine == "compiled":
-            raise InvalidParameter(f"engine = 'compiled': {reason}")
-        return "python"
-    return "compiled"
+    return choose(engine, reason)
 
 
 def run(links, model, data, controller, bank, phases: Sequence, feet: Sequence[set[int]], sites: Sequence[int],
