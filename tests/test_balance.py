@@ -216,24 +216,32 @@ def test_the_default_gaits_under_wbc_are_the_robots_pace(talos):
 
 
 # A push of 0.1 s that changes the CoM's velocity by 0.2 m/s (Talos's legs 48.7 kg: 97.4 N; G1 33.3 kg:
-# 66.7 N), 0.25 s into a single support, towards the swing foot's side: Talos on its right sole from
-# 2.1 s and its left from 2.9 s (0.5 s first double support, then 0.6 s single and 0.2 s double supports),
-# G1 from 1.7 s and 2.3 s (0.5 s and 0.1 s).
+# 66.7 N), 0.25 s into a single support, either way: Talos on its right sole from 2.1 s and its left
+# from 2.9 s (0.5 s first double support, then 0.6 s single and 0.2 s double supports), G1 from 1.7 s
+# and 2.3 s (0.5 s and 0.1 s). +y is the right sole's swing side and the left sole's stance side.
 PUSHES = {("talos_legs", "to the left, on the right sole"): (2.35, 1.0),
           ("talos_legs", "to the right, on the left sole"): (3.15, -1.0),
+          ("talos_legs", "to the right, on the right sole"): (2.35, -1.0),
+          ("talos_legs", "to the left, on the left sole"): (3.15, 1.0),
           ("g1", "to the left, on the right sole"): (1.95, 1.0),
-          ("g1", "to the right, on the left sole"): (2.55, -1.0)}
+          ("g1", "to the right, on the left sole"): (2.55, -1.0),
+          ("g1", "to the right, on the right sole"): (1.95, -1.0),
+          ("g1", "to the left, on the left sole"): (2.55, 1.0)}
+STANCE_SIDE = {(name, f"to the {side}, on the {side} sole") for name in ("talos_legs", "g1") for side in ("right", "left")}
+
+
+def lateral_push(b, case):
+    start, sign = PUSHES[case]
+    return (start, start + 0.1, (0.0, sign * 0.2 * b.mass / 0.1, 0.0))  # [s], [s], [N]
 
 
 @pytest.mark.parametrize("case", list(PUSHES), ids=lambda c: f"{c[0]}, {c[1]}")
-def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_feedback(case):
-    """With the DCM feedback (the ZMP and the landing of the swing sole) the walk goes on;
-    with k_dcm = 0 (no balance feedback) the same push ends it, well before that walk
-    ends unpushed."""
+def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_either_way_and_not_without_feedback(case):
+    """With the DCM feedback (the ZMP, the landing of the swing sole and, towards the
+    stance sole's outside, the recovery) the walk goes on; with k_dcm = 0 (no balance
+    feedback) the same push ends it, well before that walk ends unpushed."""
     b = load_robot(case[0])
-    start, sign = PUSHES[case]
-    fy = sign * 0.2 * b.mass / 0.1  # [N]
-    push = (start, start + 0.1, (0.0, fy, 0.0))
+    push = lateral_push(b, case)
     kept = walk(b, 8, controller="wbc", push=push)
     assert kept.verdict == "walks", kept.verdict_line()
     assert kept.covered()[0] == 8
@@ -243,7 +251,23 @@ def test_each_survives_a_0_2_m_s_lateral_push_in_single_support_and_not_without_
     assert lost.verdict != "walks"
     alone = unpushed_without_feedback(case[0])
     alone_end = math.inf if alone.verdict == "walks" else alone.verdict_time
-    assert start < lost.verdict_time < min(start + 1.2, alone_end - 0.5)
+    assert push[0] < lost.verdict_time < min(push[0] + 1.2, alone_end - 0.5)
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_the_recovery_is_what_survives_a_push_towards_the_stance_side_and_an_unpushed_walk_never_starts_it(
+        walks, name, monkeypatch):
+    """Without the recovery (its threshold out of reach) each push towards the stance
+    sole's outside ends the walk; the unpushed walk is the same to the last bit, so it
+    never recovered."""
+    from biped_pin.control import balance
+
+    b = load_robot(name)
+    monkeypatch.setattr(balance, "RECOVERY_ERROR", math.inf)
+    for case in [c for c in PUSHES if c[0] == name and c in STANCE_SIDE]:
+        assert walk(b, 8, controller="wbc", push=lateral_push(b, case)).verdict != "walks", case
+    alone = walk(b, 8, controller="wbc")
+    assert np.array_equal(alone.q, walks[name].q) and np.array_equal(alone.tau, walks[name].tau)
 
 
 _UNPUSHED: dict = {}
@@ -485,3 +509,24 @@ def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_d
     law.clock = (1.3 - FORCE_RAMP / 10, 1.1, 1.3)
     law.torque(q0, zero, *hold, ("right", "left"))
     assert fz("right") <= weight / 10 + 1e-6 * weight and fz("left") >= 0.85 * weight
+
+
+def test_a_swing_sole_lands_inward_at_most_to_a_clearance_from_its_stance_sole():
+    """Soles 0.17 m apart, 0.13 m wide (Talos's): 0.03 m inward leaves 0.01 m between
+    them; far apart the limit is INWARD; soles closer than their width plus the clearance
+    do not move inward at all. Talos's and G1's laws take it from their standing postures."""
+    from biped_pin.control.balance import BalancedWholeBody
+    from biped_pin.control.step_adjust import CLEARANCE, INWARD, inward_limit
+
+    assert inward_limit(0.17, 0.13) == pytest.approx(0.17 - 0.13 - CLEARANCE)
+    assert inward_limit(0.5, 0.1) == INWARD
+    assert inward_limit(0.12, 0.13) == 0.0
+    for name in ("talos_legs", "g1"):
+        b = load_robot(name)
+        law = BalancedWholeBody(b, b.model, height=0.8)
+        right, left = (b.support_polygon(s) for s in ("right", "left"))
+        d = b.model.createData()
+        pin.framesForwardKinematics(b.model, d, b.q0)
+        gap = abs(d.oMf[law.qp.fid["left"]].translation[1] - d.oMf[law.qp.fid["right"]].translation[1])
+        width = max(np.ptp(right[:, 1]), np.ptp(left[:, 1]))
+        assert law.adjuster.inward == pytest.approx(min(INWARD, gap - width - CLEARANCE), abs=1e-6)  # base yaw [m]

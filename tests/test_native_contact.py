@@ -64,6 +64,22 @@ def test_a_pushed_walk_adjusts_its_step_the_same_way_in_both_loops():
     assert np.abs(ref.q - runs["python"].q).max() > 1e-3  # the push moved the walk
 
 
+def test_a_push_towards_the_stance_side_recovers_the_same_way_in_both_loops(monkeypatch):
+    """The same push towards the stance sole's outside (-y on the right sole): the
+    recovery's rectangles and CoM weight (balance.RECOVERY_ERROR) act alike in both loops,
+    and they act: without them the Python loop's walk is another."""
+    from biped_pin.control import balance
+
+    b = load_robot("talos_legs")
+    push = (2.35 - 1.6, 2.35 - 1.5, (0.0, -0.2 * b.mass / 0.1, 0.0))
+    runs = both(b, 2, push=push)
+    assert runs["python"].verdict == "walks"
+    assert_same(runs["python"], runs["compiled"])
+    monkeypatch.setattr(balance, "RECOVERY_ERROR", float("inf"))
+    plain = walk(b, 2, plant=FloatingContactPlant(engine="python", push=push))
+    assert plain.time.size != runs["python"].time.size or np.abs(plain.q - runs["python"].q).max() > 1e-3
+
+
 def test_a_walk_the_push_ends_ends_at_the_same_time_and_verdict_in_both_loops():
     """A push no law survives (600 N for 0.1 s): both loops judge the same failure at the
     same time, and log the same samples up to it."""

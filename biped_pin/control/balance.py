@@ -14,6 +14,12 @@ Each control tick, on the measured state (q, v):
    cones, the soles' CoP rectangles and the joints' effort limits, the swing sole,
    the base and the posture tracking the plan by PD.
 
+A push towards the stance sole's outside moves the DCM where the QP's CoP rectangle
+cannot follow and the swing sole is on the other side: past :data:`RECOVERY_ERROR` the
+law recovers (the ankle given its sole's width, the CoM task a lower weight so that the
+body's posture and momentum give way first, the swing sole allowed to land inward up to
+a clearance from the stance sole), until a single support starts without the error.
+
 Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
 plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
 sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most
@@ -40,7 +46,7 @@ import pinocchio as pin
 from numpy.typing import NDArray
 
 from biped_pin.control.dcm import DcmStabiliser
-from biped_pin.control.step_adjust import StepAdjuster
+from biped_pin.control.step_adjust import StepAdjuster, inward_limit
 from biped_pin.control.task_qp import LWA, Solution, TaskWeights, WholeBodyQP
 
 Array = NDArray[np.float64]
@@ -60,6 +66,13 @@ with this limit, docs/control.md)."""
 FORCE_RAMP = 0.01
 """The time [s] over which a sole's normal force bound rises from zero after it touches
 and falls to zero before it lifts."""
+RECOVERY_ERROR = 0.01
+"""[m] A DCM error towards the stance sole's outside past which the law recovers, for the
+rest of the single support and the next double support: the QP lets each CoP to within
+:data:`~biped_pin.control.task_qp.RECOVERY_MARGIN` of its sole's sides and weighs the
+CoM task by :attr:`~biped_pin.control.task_qp.TaskWeights.com_recovery` (docs/control.md:
+without both, neither robot survives a 0.2 m/s push that way, which moves the DCM about
+0.05 m; unpushed, the lateral error stays within 3 mm)."""
 
 
 class BalancedWholeBody:
@@ -88,7 +101,16 @@ class BalancedWholeBody:
         # how far the CoP can move from a sole's centre: half its rectangle, less the QP's margin [m]
         room = np.array([min((e[1] - e[0]) / 2 for e in self.qp.extent.values()),
                          min((e[3] - e[2]) / 2 for e in self.qp.extent.values())])
-        self.adjuster = StepAdjuster(self.stabiliser.omega, room) if k_dcm > 0 else None
+        # how far a swing sole may land inward: the soles' gap in the standing posture, less a clearance [m]
+        stand = model.createData()
+        pin.framesForwardKinematics(model, stand, biped.q0)
+        across = abs(float((stand.oMf[self.qp.fid["left"]].translation - stand.oMf[self.qp.fid["right"]].translation)
+                           @ stand.oMi[1].rotation[:, 1]))  # the soles' centres apart along the base's y [m]
+        width = max(float(np.ptp(biped.support_polygon(s)[:, 1])) for s in ("right", "left"))
+        self.adjuster = StepAdjuster(self.stabiliser.omega, room, inward=inward_limit(across, width)) \
+            if k_dcm > 0 else None
+        self.recovering = False  # the recovery of RECOVERY_ERROR's docstring
+        self._recovery_swing: str | None = None  # the swing sole of the last single-support tick
         self.clock: tuple[float, float, float] | None = None  # (now, phase start, phase end) [s]
         self.lifting: str | None = None  # the sole that leaves at the double support's end
         self._landing: tuple[str, Array] | None = None  # the swing sole and its last adjustment [m]
@@ -131,8 +153,9 @@ class BalancedWholeBody:
             elif adj is not None and self.clock is not None:
                 now, t0, t1 = self.clock
                 s = (now - t0) / (t1 - t0)
+                error = self.stabiliser.dcm(c, cd) - self.stabiliser.dcm(c_ref, cd_ref)
+                self._recover(free[0], error)
                 if self._landing is None or s < LANDING_FREEZE:
-                    error = self.stabiliser.dcm(c, cd) - self.stabiliser.dcm(c_ref, cd_ref)
                     self._landing = (free[0], adj.landing(error, t1 - now, free[0]))
                 shift, rate, acc = adj.swing_shift(free[0], self._landing[1], s, t1 - t0)
                 swing["pose"].translation[:2] += shift
@@ -143,8 +166,23 @@ class BalancedWholeBody:
         base_acc = R_ref @ a_ref[3:6] + w.kv_base * (R_ref @ v_ref[3:6] - R @ v[3:6]) \
             + w.kp_base * pin.log3(R_ref @ R.T)
         posture = a_ref[6:] + w.kv_posture * (v_ref[6:] - v[6:]) + w.kp_posture * pin.difference(m, q, q_ref)[6:]
-        self.last = self.qp.solve(q, v, com_acc, swing, base_acc, posture, sides, fmax)
+        self.last = self.qp.solve(q, v, com_acc, swing, base_acc, posture, sides, fmax, self.recovering)
         return self.last.tau
+
+    def _recover(self, swing: str, error: Array) -> None:
+        """Begins or ends the recovery in a single support with sole ``swing`` in the air and
+        the DCM's error ``error`` [m] (2,): it begins at an error towards the stance sole's
+        outside past :data:`RECOVERY_ERROR` and goes on into the next single support if the
+        error is still past it there, either way (the landing that caught it leaves the DCM
+        inside the new stance sole).
+        """
+        large = abs(float(error[1])) > RECOVERY_ERROR
+        outside = -1.0 if swing == "left" else 1.0  # the stance sole's outside: the right's is -y
+        if swing != self._recovery_swing:  # a new single support
+            self.recovering = self.recovering and large
+        if error[1] * outside > RECOVERY_ERROR:
+            self.recovering = True
+        self._recovery_swing = swing
 
     def _contacts(self, planned: Sequence[str]) -> tuple[list[str], list[str], dict[str, float]]:
         """The soles on the floor this tick, the planned ones still above it, and the
@@ -176,4 +214,5 @@ class BalancedWholeBody:
         return on, late, fmax
 
 
-__all__ = ["FORCE_RAMP", "LANDING_FREEZE", "LANDING_SPEED", "LATE_LIMIT", "TOUCH_HEIGHT", "BalancedWholeBody"]
+__all__ = ["FORCE_RAMP", "LANDING_FREEZE", "LANDING_SPEED", "LATE_LIMIT", "RECOVERY_ERROR", "TOUCH_HEIGHT",
+           "BalancedWholeBody"]

@@ -25,7 +25,16 @@ from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 REACH = (0.1, 0.2)  # [m] the largest adjustment, forward and sideways
-INWARD = 0.03  # [m] the largest adjustment towards the stance foot
+INWARD = 0.1  # [m] the largest adjustment towards the stance foot (less where the soles are close: inward_limit)
+CLEARANCE = 0.01  # [m] the least gap a swing sole landing inward leaves to its stance sole
+
+
+def inward_limit(distance: float, width: float, clearance: float = CLEARANCE, cap: float = INWARD) -> float:
+    """How far [m] a swing sole may land inward of its plan: soles ``distance`` [m] apart
+    (centres, across the walk), each ``width`` [m] wide, keep ``clearance`` [m] between
+    them; at most ``cap`` [m].
+    """
+    return float(min(cap, max(distance - width - clearance, 0.0)))
 
 
 def blend(s: float) -> tuple[float, float, float]:
@@ -77,4 +86,4 @@ class StepAdjuster:
         self.placed[swing] = self.offset.copy()
 
 
-__all__ = ["INWARD", "REACH", "StepAdjuster", "blend"]
+__all__ = ["CLEARANCE", "INWARD", "REACH", "StepAdjuster", "blend", "inward_limit"]

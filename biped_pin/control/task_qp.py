@@ -54,6 +54,10 @@ the sole's width). MuJoCo's soft contact does not hold a CoP closer to an edge: 
 QP's CoP 11 mm inside Talos's toe, the heel's corners unload and the measured ZMP
 reaches the toe (0.0 mm margin in every single support of an 8-step walk); with 30 mm
 the smallest margin measured is 27.7 mm."""
+RECOVERY_MARGIN = 0.005
+"""[m] The margin across each sole (y) while the law recovers from a push towards its
+stance sole's outside (:mod:`biped_pin.control.balance`): the ankle then uses its
+sole's width, which the pendulum needs (docs/control.md's pushes)."""
 SPEED_HORIZON = 0.05
 """[s] The joints' speeds are bounded over this horizon: |v + a T| <= 0.95 v_max, so that a
 joint slows down before it reaches its limit rather than at it."""
@@ -101,6 +105,8 @@ class TaskWeights:
         momentum: The centroidal angular momentum's rate, asked to be -kv_momentum L
             (per (N m / kg)^2: the rate is divided by the mass).
         kv_momentum: Its damping [1/s].
+        com_recovery: The CoM's weight while the law recovers from a push towards the
+            stance sole's outside (:mod:`biped_pin.control.balance`).
     """
 
     com: float = 100.0
@@ -118,6 +124,7 @@ class TaskWeights:
     kv_posture: float = 20.0
     kv_contact: float = 20.0
     kv_momentum: float = 2.0
+    com_recovery: float = 10.0
 
 
 @dataclass
@@ -143,12 +150,15 @@ class WholeBodyQP:
         friction: The floor's friction coefficient the pyramid assumes.
         cop_margin: Each CoP is kept this far inside its sole's rectangle [m] (at most a
             quarter of its length or width).
+        recovery_margin: The margin across the soles [m] while recovering (``solve``'s
+            ``recovering``; at most ``cop_margin``).
         weights: The tasks' weights and gains (:class:`TaskWeights`).
         effort: The joints' torque limits [N m] (the model's ``effortLimit`` when omitted).
     """
 
     def __init__(self, biped, model: pin.Model, friction: float = 1.0, cop_margin: float = COP_MARGIN,
-                 weights: TaskWeights | None = None, effort: Array | None = None):
+                 weights: TaskWeights | None = None, effort: Array | None = None,
+                 recovery_margin: float = RECOVERY_MARGIN):
         self.model, self.data = model, model.createData()
         self.w = TaskWeights() if weights is None else weights
         self.n_act = model.nv - 6
@@ -165,35 +175,40 @@ class WholeBodyQP:
             raise InvalidParameter(f"effort = {effort!r}, expected {self.n_act} limits > 0 [N m]")
         self.fid = {"right": model.getFrameId(biped.spec.right_sole), "left": model.getFrameId(biped.spec.left_sole)}
         self.base_id = 1  # the free flyer, the model's first joint
-        self.extent = {}
+        self.extent, self.recovery_extent = {}, {}  # each sole's CoP rectangle [m], as usual and recovering
         for side in ("right", "left"):
             P = biped.support_polygon(side)
             x0, x1, y0, y1 = P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()
             mx, my = min(cop_margin, (x1 - x0) / 4), min(cop_margin, (y1 - y0) / 4)
             self.extent[side] = (x0 + mx, x1 - mx, y0 + my, y1 - my)
+            my = min(recovery_margin, my)
+            self.recovery_extent[side] = (x0 + mx, x1 - mx, y0 + my, y1 - my)
         self.friction = float(friction)
         self.mass = float(pin.computeTotalMass(model))  # [kg]
         self.failures = 0  # ticks where the torque bounds could not be met
-        self._rows: dict[tuple[str, ...], tuple[Array, Array]] = {}  # the soles' constraint rows per stance
+        self._rows: dict[tuple, tuple[Array, Array]] = {}  # the soles' constraint rows per stance
 
-    def sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
-        """(G, h) of the soles' cones and CoPs on x = (a, lambda) for the stance ``sides`` (cached)."""
-        key = tuple(sides)
+    def sole_rows(self, sides: Sequence[str], recovering: bool = False) -> tuple[Array, Array]:
+        """(G, h) of the soles' cones and CoPs on x = (a, lambda) for the stance ``sides``,
+        with the recovery's rectangles if ``recovering`` (cached).
+        """
+        key = (tuple(sides), bool(recovering))
         if key not in self._rows:
-            self._rows[key] = self._build_sole_rows(key)
+            self._rows[key] = self._build_sole_rows(*key)
         return self._rows[key]
 
-    def _build_sole_rows(self, sides: Sequence[str]) -> tuple[Array, Array]:
+    def _build_sole_rows(self, sides: Sequence[str], recovering: bool) -> tuple[Array, Array]:
         """(G, h) of the soles' cones and CoPs on x = (a, lambda).
 
         :func:`~biped_pin.sim.wrench_qp.sole_constraints` works on (tau, lambda); built
         with no tau here, its columns are the wrenches', preceded by nv empty ones.
         """
-        G, h = sole_constraints([self.extent[s] for s in sides], self.friction, 0)
+        extent = self.recovery_extent if recovering else self.extent
+        G, h = sole_constraints([extent[s] for s in sides], self.friction, 0)
         return np.hstack([np.zeros((G.shape[0], self.model.nv)), G]), h
 
     def solve(self, q: Array, v: Array, com_acc: Array, swing: dict | None, base_acc: Array, posture_acc: Array,
-              sides: Sequence[str], fmax: dict[str, float] | None = None) -> Solution:
+              sides: Sequence[str], fmax: dict[str, float] | None = None, recovering: bool = False) -> Solution:
         """The tick's QP at state (q, v).
 
         Args:
@@ -206,6 +221,8 @@ class WholeBodyQP:
             posture_acc: The joints' commanded accelerations (n_act,).
             sides: The stance soles.
             fmax: Upper bounds [N] on some stance soles' normal forces (a contact's ramp).
+            recovering: The recovery's CoP rectangles and CoM weight (``recovery_margin``,
+                :attr:`TaskWeights.com_recovery`).
         """
         m, d, w = self.model, self.data, self.w
         nv, k = m.nv, len(sides)
@@ -229,7 +246,7 @@ class WholeBodyQP:
             P[:nv, :nv] += weight * J.T @ J
             r[:nv] -= weight * J.T @ target
 
-        task(Jcom, com_acc - com_drift, w.com)
+        task(Jcom, com_acc - com_drift, w.com_recovery if recovering else w.com)
         if swing is not None:
             fid = self.fid[swing["side"]]
             J = pin.getFrameJacobian(m, d, fid, LWA)
@@ -276,7 +293,7 @@ class WholeBodyQP:
                 side[6:nv][has] = pick(side[6:nv][has], (bound_q[has] - ahead) / T2)
         rows, upper = [], []
         if k:
-            Gs, hs = self.sole_rows(sides)
+            Gs, hs = self.sole_rows(sides, recovering)
             if fmax:  # f_z <= fmax, the normal force of the LOCAL wrench
                 ramp = np.zeros((len(fmax), n))
                 for i, side_name in enumerate(fmax):
@@ -300,4 +317,5 @@ class WholeBodyQP:
         return Solution(tau, a, lam, tuple(sides), unbounded)
 
 
-__all__ = ["COP_MARGIN", "NO_BOUND", "SPEED_HORIZON", "TORQUE_HEADROOM", "Solution", "TaskWeights", "WholeBodyQP"]
+__all__ = ["COP_MARGIN", "NO_BOUND", "RECOVERY_MARGIN", "SPEED_HORIZON", "TORQUE_HEADROOM", "Solution", "TaskWeights",
+           "WholeBodyQP"]

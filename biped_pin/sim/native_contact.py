@@ -101,10 +101,11 @@ def law_parameters(law) -> dict:
              room=f(adj.room if adj else np.zeros(2)), reach=f(adj.reach if adj else np.zeros(2)),
              inward=float(adj.inward) if adj else 0.0, touch_height=balance.TOUCH_HEIGHT,
              landing_speed=balance.LANDING_SPEED, late_limit=balance.LATE_LIMIT, force_ramp=balance.FORCE_RAMP,
-             landing_freeze=balance.LANDING_FREEZE)
+             landing_freeze=balance.LANDING_FREEZE, recovery_error=balance.RECOVERY_ERROR)
     for name, sides in (("right", ("right",)), ("left", ("left",)), ("both", ("right", "left"))):
-        G, h = qp.sole_rows(sides)
-        p[f"G_{name}"], p[f"h_{name}"] = f(G), f(h)
+        for tail, recovering in (("", False), ("_recovery", True)):
+            G, h = qp.sole_rows(sides, recovering)
+            p[f"G_{name}{tail}"], p[f"h_{name}{tail}"] = f(G), f(h)
     return p
 
 

@@ -55,6 +55,7 @@ biped_pin::WbcParams params(const nb::dict &d) {
   biped_pin::WbcParams p;
   p.w_com = num(d, "com"), p.w_swing = num(d, "swing"), p.w_base = num(d, "base"), p.w_posture = num(d, "posture");
   p.w_momentum = num(d, "momentum"), p.w_force = num(d, "force"), p.w_acc = num(d, "acceleration");
+  p.w_com_recovery = num(d, "com_recovery");
   p.kp_swing = num(d, "kp_swing"), p.kv_swing = num(d, "kv_swing"), p.kp_base = num(d, "kp_base");
   p.kv_base = num(d, "kv_base"), p.kp_posture = num(d, "kp_posture"), p.kv_posture = num(d, "kv_posture");
   p.kv_contact = num(d, "kv_contact"), p.kv_momentum = num(d, "kv_momentum");
@@ -64,6 +65,9 @@ biped_pin::WbcParams params(const nb::dict &d) {
   p.headroom = num(d, "headroom"), p.speed_horizon = num(d, "speed_horizon"), p.no_bound = num(d, "no_bound");
   const char *G[3] = {"G_right", "G_left", "G_both"}, *h[3] = {"h_right", "h_left", "h_both"};
   for (int i = 0; i < 3; ++i) p.sole_G[i] = mat(d, G[i]), p.sole_h[i] = vec(d, h[i]);
+  const char *Gr[3] = {"G_right_recovery", "G_left_recovery", "G_both_recovery"},
+             *hr[3] = {"h_right_recovery", "h_left_recovery", "h_both_recovery"};
+  for (int i = 0; i < 3; ++i) p.recovery_G[i] = mat(d, Gr[i]), p.recovery_h[i] = vec(d, hr[i]);
   p.force_w[0] = vec(d, "force_w1"), p.force_w[1] = vec(d, "force_w2");
   p.omega = num(d, "omega"), p.k_dcm = num(d, "k_dcm"), p.kp_z = num(d, "kp_z"), p.kv_z = num(d, "kv_z");
   p.adjust = nb::cast<bool>(d["adjust"]);
@@ -72,6 +76,7 @@ biped_pin::WbcParams params(const nb::dict &d) {
   p.inward = num(d, "inward");
   p.touch_height = num(d, "touch_height"), p.landing_speed = num(d, "landing_speed");
   p.late_limit = num(d, "late_limit"), p.force_ramp = num(d, "force_ramp"), p.landing_freeze = num(d, "landing_freeze");
+  p.recovery_error = num(d, "recovery_error");
   return p;
 }
 

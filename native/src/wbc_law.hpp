@@ -72,8 +72,9 @@ class WbcLaw {
         if (p_.adjust && landing_side_ >= 0) swing.pose.translation().head<2>() += shift(free_side, landing_, 1.0, 1.0)[0];
       } else if (p_.adjust && clock) {
         const double now = clock[0], t0 = clock[1], t1 = clock[2], s = (now - t0) / (t1 - t0);
+        const Eigen::Vector2d error = dcm(c, cd) - dcm(c_ref, cd_ref);
+        recover(free_side, error);
         if (landing_side_ < 0 || s < p_.landing_freeze) {
-          const Eigen::Vector2d error = dcm(c, cd) - dcm(c_ref, cd_ref);
           landing_side_ = free_side;
           landing_ = landing(error, t1 - now, free_side);
         }
@@ -92,8 +93,10 @@ class WbcLaw {
     const Vec posture = ar.tail(n_act) + p_.kv_posture * (vr.tail(n_act) - v.tail(n_act)) +
                         p_.kp_posture * pinocchio::difference(m_, q, qr).tail(n_act);
     return solve_qp(m_, qd_, p_, failures_, q, v, com_acc, free_side >= 0 ? &swing : nullptr, base_acc, posture, on,
-                    fmax);
+                    fmax, recovering_);
   }
+
+  bool recovering() const { return recovering_; }
 
  private:
   static int mask(int side) { return sole_mask(side); }
@@ -150,6 +153,17 @@ class WbcLaw {
     return out;
   }
 
+  // BalancedWholeBody._recover: the recovery begins at a DCM error towards the stance sole's
+  // outside past recovery_error [m] and goes on into the next single support while the
+  // error is past it there, either way.
+  void recover(int swing, const Eigen::Vector2d &error) {
+    const bool large = std::abs(error[1]) > p_.recovery_error;
+    const double outside = swing == 1 ? -1.0 : 1.0;  // the stance sole's outside: the right's is -y
+    if (swing != recovery_swing_) recovering_ = recovering_ && large;  // a new single support
+    if (error[1] * outside > p_.recovery_error) recovering_ = true;
+    recovery_swing_ = swing;
+  }
+
   // StepAdjuster
   Eigen::Vector2d landing(const Eigen::Vector2d &e, double remaining, int swing) const {
     const double grow = std::expm1(p_.omega * std::max(remaining, 0.0));
@@ -182,6 +196,8 @@ class WbcLaw {
   Eigen::Vector2d landing_ = Eigen::Vector2d::Zero();
   Eigen::Vector2d offset_ = Eigen::Vector2d::Zero(), placed_[2] = {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()};
   int failures_ = 0;
+  bool recovering_ = false;  // the recovery of balance.py's RECOVERY_ERROR
+  int recovery_swing_ = -1;  // the swing sole of the last single-support tick (-1: none yet)
 };
 
 }  // namespace biped_pin

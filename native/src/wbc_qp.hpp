@@ -33,7 +33,7 @@ constexpr int RIGHT_SOLE = 1, LEFT_SOLE = 2;  // sole masks: bit 1 the right sol
 // Every constant of the law, read off the Python law by biped_pin/sim/native_contact.py.
 struct WbcParams {
   // TaskWeights (task_qp.py)
-  double w_com, w_swing, w_base, w_posture, w_momentum, w_force, w_acc;
+  double w_com, w_swing, w_base, w_posture, w_momentum, w_force, w_acc, w_com_recovery;
   double kp_swing, kv_swing, kp_base, kv_base, kp_posture, kv_posture, kv_contact, kv_momentum;
   int fid[2];               // the right and left sole frames
   double mass, weight;      // [kg], [N]
@@ -42,6 +42,8 @@ struct WbcParams {
   double headroom, speed_horizon, no_bound;
   Mat sole_G[3];            // the soles' cone and CoP rows on x = (a, lambda) for masks 1, 2, 3
   Vec sole_h[3];
+  Mat recovery_G[3];        // the same with the recovery's rectangles (task_qp.RECOVERY_MARGIN)
+  Vec recovery_h[3];
   Vec force_w[2];           // the wrench regularisation's weights for one and two soles
   // DcmStabiliser (dcm.py)
   double omega, k_dcm, kp_z, kv_z;
@@ -49,7 +51,7 @@ struct WbcParams {
   bool adjust;
   double room[2], reach[2], inward;
   // contact transitions (balance.py)
-  double touch_height, landing_speed, late_limit, force_ramp, landing_freeze;
+  double touch_height, landing_speed, late_limit, force_ramp, landing_freeze, recovery_error;
 };
 
 // The swing sole's planned motion (world-aligned at the sole, linear then angular).
@@ -66,7 +68,8 @@ inline int sole_mask(int side) { return side == 0 ? RIGHT_SOLE : LEFT_SOLE; }
 // the QP's own Pinocchio data; `failures` counts the ticks whose torque bounds could not be met.
 inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcParams &p, int &failures, const Vec &q,
                     const Vec &v, const Eigen::Vector3d &com_acc, const Swing *swing, const Eigen::Vector3d &base_acc,
-                    const Vec &posture_acc, int sides, const std::vector<std::pair<int, double>> &fmax) {
+                    const Vec &posture_acc, int sides, const std::vector<std::pair<int, double>> &fmax,
+                    bool recovering) {
   using pinocchio::LOCAL;
   using pinocchio::LOCAL_WORLD_ALIGNED;
   const long nv = m.nv, n_act = nv - 6;
@@ -103,7 +106,7 @@ inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcPara
     P.topLeftCorner(nv, nv) += WJt * J;
     r.head(nv) -= WJt * target;
   };
-  task(Jcom, com_acc - com_drift, p.w_com);
+  task(Jcom, com_acc - com_drift, recovering ? p.w_com_recovery : p.w_com);
   if (swing) {
     const int fid = p.fid[swing->side];
     J6.setZero();
@@ -164,15 +167,17 @@ inline Vec solve_qp(const pinocchio::Model &m, pinocchio::Data &d, const WbcPara
     if (std::isfinite(p.pos_hi[j])) hi[6 + j] = std::min(hi[6 + j], (p.pos_hi[j] - ahead) / T2);
     if (std::isfinite(p.pos_lo[j])) lo[6 + j] = std::max(lo[6 + j], (p.pos_lo[j] - ahead) / T2);
   }
-  const long n_sole = k ? p.sole_G[sides - 1].rows() + static_cast<long>(fmax.size()) : 0;
+  const Mat *sole_G = recovering ? p.recovery_G : p.sole_G;
+  const Vec *sole_h = recovering ? p.recovery_h : p.sole_h;
+  const long n_sole = k ? sole_G[sides - 1].rows() + static_cast<long>(fmax.size()) : 0;
   const long n_eq = A.rows(), n_rows = n_sole + n_act + n_eq;
   Mat C = Mat::Zero(n_rows, n);
   Vec upper(n_rows), lower = Vec::Constant(n_rows, -NB);
   std::vector<int> sense(n_rows, 0);
   if (k) {
-    const long r0 = p.sole_G[sides - 1].rows();
-    C.topRows(r0) = p.sole_G[sides - 1];
-    upper.head(r0) = p.sole_h[sides - 1];
+    const long r0 = sole_G[sides - 1].rows();
+    C.topRows(r0) = sole_G[sides - 1];
+    upper.head(r0) = sole_h[sides - 1];
     for (size_t i = 0; i < fmax.size(); ++i) {  // f_z <= fmax, the normal force of the LOCAL wrench
       const long at = std::find(order.begin(), order.end(), fmax[i].first) - order.begin();
       C(r0 + i, nv + 6 * at + 2) = 1.0;
