@@ -201,7 +201,7 @@ def main(argv=None) -> int:
 
 
 def step_table(sup, h, repeat: int) -> int:
-    """Seconds to plan the case at each QP step: ours sparse (OSQP), ours dense (DAQP; not
+    """Seconds to plan the case at each QP step: ours sparse (PIQP), ours dense (DAQP; not
     at 5 ms, where it takes minutes), PlaCo (its own clock, from building its problem to
     its solution, as ours); medians of ``repeat``, and ratios to PlaCo in the same run."""
     from biped_pin.planners.lipm_mpc import ZMP_MARGIN, plan_lipm, resample

@@ -189,9 +189,10 @@ def test_the_preview_gains_are_the_optimal_ones():
 
 @pytest.mark.parametrize("dt", [0.05, 0.02])
 def test_the_sparse_qp_is_the_dense_qp(dt):
-    """The sparse form (states as variables, OSQP with its active-set polish) and the dense
-    one (the jerks only, DAQP) minimise the same objective under the same constraints: the
-    same plan, to 1e-8 m (measured 1e-11 on this case), at two step sizes."""
+    """The sparse form (states as variables, PIQP's interior point) and the dense one (the
+    jerks only, DAQP's active set) minimise the same objective under the same constraints:
+    the same plan, to 1e-8 m (measured 1.6e-11 m in the CoM, 3.5e-10 m in the ZMP on this
+    case), at two step sizes."""
     sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.2), 0.3, 0.1, SOLE)
     dense, sparse = plan_lipm(sup, 0.85, dt=dt, solver="dense"), plan_lipm(sup, 0.85, dt=dt)
     np.testing.assert_allclose(sparse.com, dense.com, atol=1e-8)
@@ -222,3 +223,14 @@ def test_the_first_and_last_double_supports_are_set_apart_and_the_plan_ends_at_r
     assert off[0] > off[1] > off[2] and off[2] < 0.005
     with pytest.raises(InvalidParameter, match="last_ds"):
         timeline(RIGHT, LEFT, steps, 0.6, 0.2, SOLE, last_ds=0.0)
+
+
+def test_a_qp_the_solver_does_not_finish_is_said_so_not_called_infeasible(monkeypatch):
+    """PIQP stopped by its iteration limit: the error names the solver's status, not the
+    timing's infeasibility (which is only said when PIQP proves it)."""
+    from biped_pin.planners import lipm_sparse
+
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.2), 0.6, 0.2, SOLE)
+    monkeypatch.setattr(lipm_sparse, "MAX_ITER", 2)
+    with pytest.raises(InfeasiblePlan, match="PIQP: PIQP_MAX_ITER_REACHED after 2 iterations"):
+        plan_lipm(sup, 0.85)

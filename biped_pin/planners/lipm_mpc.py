@@ -9,7 +9,7 @@ planned supports):
     s.t. a_i . p_k <= b_i - margin   (p_k in the support polygon at t_k, every half-plane)
          x_N = (c_final, 0, 0)       (at rest over the final support)
 
-solved by qpsolvers: in the sparse form of :mod:`biped_pin.planners.lipm_sparse` (OSQP,
+solved by qpsolvers: in the sparse form of :mod:`biped_pin.planners.lipm_sparse` (PIQP,
 the default), or condensed to the jerks (DAQP, ``solver="dense"``, the reference). The
 ZMP constraint is hard: the plan is feasible by construction, or the solver finds no plan
 and :class:`~biped_pin.errors.InfeasiblePlan` names the request. The CoM, its rates, the
@@ -55,7 +55,7 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
         margin: How far inside each support edge the ZMP stays [m].
         start: The CoM's starting position (2,) [m], at rest; the first support's
             reference point when omitted.
-        solver: ``"sparse"`` (the states kept as variables, OSQP;
+        solver: ``"sparse"`` (the states kept as variables, PIQP;
             :mod:`biped_pin.planners.lipm_sparse`, the default: the same plan, far faster at fine
             steps, docs/planners.md) or ``"dense"`` (the jerks only, DAQP: the reference).
 

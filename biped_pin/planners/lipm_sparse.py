@@ -9,8 +9,12 @@ The same problem, the states kept as variables instead of condensed away:
          supports, and every step's midpoint (C (Ah x_k + Bh u_k))
 
 The condensed Hessian is dense (N x N per axis, N = T / dt); here every matrix has a few
-entries per row, and OSQP (through qpsolvers; ADMM, then a polish on the active set) solves it.
-The plan equals the dense one to the solver's tolerance (tests/test_planners_zmp.py).
+entries per row, and PIQP (through qpsolvers; a proximal interior-point method on the
+sparse KKT system, EPFL's PREDICT lab) solves it. Picked by measurement (docs/planners.md):
+on the benchmark's Talos and G1 cases at QP steps of 50 to 5 ms it took 0.14 to 0.64 of
+OSQP's time (with its polish; about the same on Talos's case at 20 and 10 ms), and
+Clarabel about twice PIQP's. The plan equals the dense one to the solver's tolerance
+(tests/test_planners_zmp.py).
 """
 
 from __future__ import annotations
@@ -20,13 +24,14 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from biped_pin.errors import InfeasiblePlan
 from biped_pin.planners.footsteps import Support, zmp_reference
 from biped_pin.planners.lipm_plan import W_JERK, W_ZMP, ZMP_MARGIN, LipmPlan, infeasible, integrate_jerk, qp_grid, zmp_sites
 from biped_pin.planners.preview import cart_table
 
 Array = NDArray[np.float64]
-EPS = 1e-5  # the solver's absolute tolerance (OSQP's ADMM; its polish then solves the active set exactly)
-MAX_ITER = 200_000
+EPS, EPS_REL = 1e-9, 1e-9  # PIQP's absolute and relative tolerances (its defaults 1e-8 and 1e-9)
+MAX_ITER = 250  # PIQP's interior-point iterations at most (its default; the cases here take 10 to 40)
 
 
 def _csc(rows: list[NDArray], cols: list[NDArray], vals: list[NDArray], shape: tuple[int, int]):
@@ -47,10 +52,10 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
     (its arguments and units).
 
     Raises:
-        InfeasiblePlan: No CoM motion keeps the ZMP in the supports at this timing (OSQP
-            reports the problem primal infeasible).
+        InfeasiblePlan: No CoM motion keeps the ZMP in the supports at this timing (PIQP
+            reports the problem primal infeasible), or PIQP did not finish (its status said).
     """
-    from qpsolvers import solve_qp
+    from qpsolvers import Problem, solve_problem
 
     N, t = qp_grid(supports, height, dt, g, margin)
     A, B, C = cart_table(dt, height, g)
@@ -120,14 +125,17 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
         m += row.size
     G = _csc(rows, cols, vals, (m, n))
     h = np.concatenate(sites) if sites else np.zeros(0)
-    import warnings
+    import piqp
 
-    with warnings.catch_warnings():  # an infeasible plan is InfeasiblePlan below, not qpsolvers' warning
-        warnings.filterwarnings("ignore", message="OSQP exited with status", category=UserWarning)
-        z = solve_qp(P, q, G, h, Aeq, beq, solver="osqp", eps_abs=EPS, eps_rel=0.0, polishing=True,
-                     raise_error=False, max_iter=MAX_ITER, verbose=False)
-    if z is None:
-        raise infeasible(supports, margin, height)
+    answer = solve_problem(Problem(P, q, G, h, Aeq, beq), solver="piqp", backend="sparse", eps_abs=EPS,
+                           eps_rel=EPS_REL, max_iter=MAX_ITER, verbose=False)
+    if not answer.found:
+        status = answer.extras["info"].status
+        if status == piqp.PIQP_PRIMAL_INFEASIBLE:
+            raise infeasible(supports, margin, height)
+        raise InfeasiblePlan(f"the ZMP-constrained LIPM QP was not solved (PIQP: {status.name} after "
+                             f"{answer.extras['info'].iter} iterations) for {N} steps of {dt} s")
+    z = np.asarray(answer.x)
     return integrate_jerk(t, x0, z[nx:nx + N], z[nx + N:], dt, height, g)
 
 
