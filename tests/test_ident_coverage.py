@@ -80,8 +80,13 @@ def test_the_error_bars_cover_the_truth(logs, name, noise, interval, within2, be
         z.append(np.abs(idn.estimate - idn.true) / idn.std_error)
         inside.append(np.abs(idn.estimate - idn.true) <= idn.interval)
     z, inside = np.concatenate(z), np.concatenate(inside)
-    assert abs(np.mean(inside) - interval) <= 0.03 and abs(np.mean(z < 2) - within2) <= 0.03
-    assert abs(np.mean(z > 3) - beyond3) <= 0.03 and abs(np.median(z) - median) <= 0.06 * median
+    # 8 draws: 200 ratios, shares to 0.03. One noise-free draw: 25 errors that are the
+    # differentiation's bias, the size of their bars; the BLAS's summation order (OpenBLAS on
+    # one thread or several, measured) moves 2 of the optimised log's 25 across a bar's edge
+    # (52 -> 60 % inside, median 1.44 -> 1.35), so its shares hold to 3 of 25 and its median to 10 %.
+    share, spread = (0.03, 0.06) if noise else (3 / 25, 0.10)
+    assert abs(np.mean(inside) - interval) <= share and abs(np.mean(z < 2) - within2) <= share
+    assert abs(np.mean(z > 3) - beyond3) <= share and abs(np.median(z) - median) <= spread * median
     if name == "optimised" and noise is not None:  # what the docs promise of an exciting log with noise
         assert 0.9 <= np.mean(inside) <= 0.99 and 0.5 <= np.median(z) <= 0.85
 
