@@ -16,9 +16,9 @@ Each control tick, on the measured state (q, v):
 
 A push towards the stance sole's outside moves the DCM where the QP's CoP rectangle
 cannot follow and the swing sole is on the other side: past :data:`RECOVERY_ERROR` the
-law recovers (the ankle given its sole's width, the CoM task a lower weight so that the
-body's posture and momentum give way first, the swing sole allowed to land inward up to
-a clearance from the stance sole), until a single support starts without the error.
+law recovers (the ankle given its sole's width, the CoM task weighed lower against the
+momentum, base and posture tasks; the swing sole may land inward up to a clearance from
+the stance sole at all times), until a single support starts without the error.
 
 Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
 plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
