@@ -1,5 +1,8 @@
 """The ZMP planners: footsteps, Kajita's preview control, and the ZMP-constrained LIPM QP."""
 
+import dataclasses
+import re
+
 import numpy as np
 import pytest
 
@@ -234,3 +237,24 @@ def test_a_qp_the_solver_does_not_finish_is_said_so_not_called_infeasible(monkey
     monkeypatch.setattr(lipm_sparse, "MAX_ITER", 2)
     with pytest.raises(InfeasiblePlan, match="PIQP: PIQP_MAX_ITER_REACHED after 2 iterations"):
         plan_lipm(sup, 0.85)
+
+
+@pytest.mark.parametrize("solver", ["sparse", "dense"])
+def test_a_request_no_qp_can_take_is_refused_before_any_work_naming_the_value(solver):
+    """An infinite or too long step, an infinite height, no supports, a starting position
+    of the wrong shape or not finite, a support whose polygon is not finite: each named in
+    a typed error (they reached the solvers as raw errors, a PIQP status or a NaN plan)."""
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.2), 0.6, 0.2, SOLE)
+    cases = [(dict(dt=np.inf), "dt inf s"), (dict(dt=100.0), "dt = 100.0 s: expected at most"),
+             (dict(height=np.inf), "height inf m"), (dict(start=np.zeros(3)), "start = "),
+             (dict(start=np.array([0.0, np.nan])), "start = ")]
+    for kw, text in cases:
+        args = dict(height=0.85) | kw
+        with pytest.raises(InvalidDesign, match=re.escape(text)):
+            plan_lipm(sup, solver=solver, **args)
+    with pytest.raises(InvalidDesign, match="no supports"):
+        plan_lipm([], 0.85, solver=solver)
+    bad = list(sup)
+    bad[1] = dataclasses.replace(bad[1], polygon=np.full_like(bad[1].polygon, np.nan))
+    with pytest.raises(InvalidDesign, match="support 1"):
+        plan_lipm(bad, 0.85, solver=solver)

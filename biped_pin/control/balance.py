@@ -67,8 +67,9 @@ FORCE_RAMP = 0.01
 """The time [s] over which a sole's normal force bound rises from zero after it touches
 and falls to zero before it lifts."""
 RECOVERY_ERROR = 0.01
-"""[m] A DCM error towards the stance sole's outside past which the law recovers, for the
-rest of the single support and the next double support: the QP lets each CoP to within
+"""[m] A DCM error towards the stance sole's outside past which the law recovers, until a
+single support starts with the lateral error within it (either way; the recovery may so
+last several steps, or to the walk's end): the QP lets each CoP to within
 :data:`~biped_pin.control.task_qp.RECOVERY_MARGIN` of its sole's sides and weighs the
 CoM task by :attr:`~biped_pin.control.task_qp.TaskWeights.com_recovery` (docs/control.md:
 without both, neither robot survives a 0.2 m/s push that way, which moves the DCM about

@@ -70,7 +70,7 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
         return plan_lipm_sparse(supports, height, dt, g, margin, start)
     from qpsolvers import solve_qp
 
-    N, t = qp_grid(supports, height, dt, g, margin)
+    N, t = qp_grid(supports, height, dt, g, margin, start)
     A, B, C = cart_table(dt, height, g)
     # p_k = C x_k for k = 1..N as Sx x0 + Su u (per axis; the same matrices for x and y):
     # Su is lower-triangular Toeplitz in the impulse response C A^m B.

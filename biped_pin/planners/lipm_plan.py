@@ -77,11 +77,26 @@ def integrate_jerk(t: Array, x0: Array, ux: Array, uy: Array, dt: float, height:
     return LipmPlan(t, X[:, :, 0].T, X[:, :, 1].T, X[:, :, 2].T, jerk, height, g)
 
 
-def qp_grid(supports, height: float, dt: float, g: float, margin: float) -> tuple[int, Array]:
-    """(N, the QP's N + 1 sample times [s]) over the supports, the arguments checked."""
-    if not (height > 0 and dt > 0 and g > 0 and margin >= 0):
-        raise InvalidDesign(f"height {height} m, dt {dt} s, g {g}, margin {margin} m: expected > 0 (margin >= 0)")
+def qp_grid(supports, height: float, dt: float, g: float, margin: float,
+            start: Array | None = None) -> tuple[int, Array]:
+    """(N, the QP's N + 1 sample times [s]) over the supports, the arguments checked
+    (``start``, the CoM's starting position (2,) [m], too when given).
+    """
+    values = np.array([height, dt, g, margin], dtype=float)
+    if not (np.all(np.isfinite(values)) and height > 0 and dt > 0 and g > 0 and margin >= 0):
+        raise InvalidDesign(f"height {height} m, dt {dt} s, g {g}, margin {margin} m: expected finite and > 0 "
+                            "(margin >= 0)")
+    if len(supports) == 0:
+        raise InvalidDesign("no supports to plan over: expected the walk's supports (footsteps.timeline)")
+    for i, sp in enumerate(supports):
+        if not all(np.all(np.isfinite(np.asarray(x, dtype=float))) for x in (sp.polygon, sp.zmp_from, sp.zmp_to)):
+            raise InvalidDesign(f"support {i} ({sp.phase}, {sp.start:g}-{sp.end:g} s) has a non-finite polygon or "
+                                "ZMP reference [m]: expected finite coordinates")
+    if start is not None and not (np.shape(start) == (2,) and np.all(np.isfinite(np.asarray(start, float)))):
+        raise InvalidDesign(f"start = {start!r}: expected the CoM's finite starting position (x, y) [m]")
     N = int(round(supports[-1].end / dt))
+    if N < 1:
+        raise InvalidDesign(f"dt = {dt} s: expected at most the walk's {supports[-1].end:g} s")
     return N, np.arange(N + 1, dtype=float) * dt
 
 
@@ -104,9 +119,11 @@ def infeasible(supports, margin: float, height: float) -> InfeasiblePlan:
     """The error of a request no CoM motion meets: its longest transfer and its timing."""
     lengths = [np.linalg.norm(b.zmp_to - b.zmp_from) for b in supports if b.phase == "ds"]
     ss = next((s.end - s.start for s in supports if s.phase != "ds"), 0.0)
+    last = supports[-1].end - supports[-1].start
     return InfeasiblePlan(f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports: the longest "
-                          f"transfer is {max(lengths):.3f} m with {ss:.2f} s single supports at a {height:.3f} m "
-                          "CoM height (shorter steps, slower steps or a lower margin)")
+                          f"transfer is {max(lengths, default=0.0):.3f} m with {ss:.2f} s single supports at a "
+                          f"{height:.3f} m CoM height, the last support {last:.2f} s (shorter steps, slower steps, "
+                          "a longer last double support or a lower margin)")
 
 
 def resample(plan: LipmPlan, time: Array) -> LipmPlan:

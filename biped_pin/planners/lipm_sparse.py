@@ -57,7 +57,7 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
     """
     from qpsolvers import Problem, solve_problem
 
-    N, t = qp_grid(supports, height, dt, g, margin)
+    N, t = qp_grid(supports, height, dt, g, margin, start)
     A, B, C = cart_table(dt, height, g)
     Ah, Bh, _ = cart_table(dt / 2, height, g)
     c, cmid, bmid = C[0], (C @ Ah)[0], float((C @ Bh)[0, 0])
