@@ -130,6 +130,8 @@ def test_timing_and_push_that_cannot_act_are_refused_before_any_walk(robot, tmp_
     for args, words in ((["--steps", "1", "--plant", "contact-planar", "--push", "50,1,500,0,0"], "argument --push"),
                         (["--steps", "1", "--plant", "contact-planar", "--push", "0.0002,0.0004,1e4,0,0"],
                          "argument --push"),
+                        (["--steps", "1", "--plant", "contact-planar", "--push", "0.5,-0.1,10,0,0"],
+                         "DURATION = -0.1 s: expected a push lasting > 0 s"),
                         (["--robot", "talos_legs", "--ds-duration", "0.015"], "argument --ds-duration"),
                         (["--robot", "talos_legs", "--first-ds", "0.0001"], "argument --first-ds")):
         r = run_cli("walk", *args, "--out", str(tmp_path / "x"))

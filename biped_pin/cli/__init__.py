@@ -50,6 +50,8 @@ def push_spec(text: str):
 
     try:
         t, d, fx, fy, fz = (float(x) for x in text.split(","))
+        if not d > 0:  # NaN too
+            raise InvalidParameter(f"DURATION = {d:g} s: expected a push lasting > 0 s")
         return check_push((t, t + d, (fx, fy, fz)))
     except ValueError as exc:
         detail = str(exc) if isinstance(exc, InvalidParameter) else "expected five numbers T,DURATION,FX,FY,FZ"
