@@ -258,3 +258,14 @@ def test_a_request_no_qp_can_take_is_refused_before_any_work_naming_the_value(so
     bad[1] = dataclasses.replace(bad[1], polygon=np.full_like(bad[1].polygon, np.nan))
     with pytest.raises(InvalidDesign, match="support 1"):
         plan_lipm(bad, 0.85, solver=solver)
+
+
+def test_the_infeasible_plan_s_message_holds_without_a_double_support():
+    """A walk of single supports only has no transfer to name: the message says 0 m and the
+    last support's length, it does not fail building itself."""
+    from biped_pin.planners.lipm_plan import infeasible
+
+    sup = [s for s in timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.2), 0.6, 0.2, SOLE) if s.phase != "ds"]
+    err = infeasible(sup, 0.01, 0.85)
+    assert isinstance(err, InfeasiblePlan) and "longest transfer is 0.000 m" in str(err)
+    assert f"the last support {sup[-1].end - sup[-1].start:.2f} s" in str(err)

@@ -72,8 +72,9 @@ single support starts with the lateral error within it (either way; the recovery
 last several steps, or to the walk's end): the QP lets each CoP to within
 :data:`~biped_pin.control.task_qp.RECOVERY_MARGIN` of its sole's sides and weighs the
 CoM task by :attr:`~biped_pin.control.task_qp.TaskWeights.com_recovery` (docs/control.md:
-without both, neither robot survives a 0.2 m/s push that way, which moves the DCM about
-0.05 m; unpushed, the lateral error stays within 3 mm)."""
+without the recovery neither robot survives a 0.2 m/s push that way, which moves the DCM
+about 0.05 m, and each robot needs one of its parts; unpushed, the lateral error stays
+within 3 mm)."""
 
 
 class BalancedWholeBody:

@@ -96,8 +96,6 @@ class WbcLaw {
                     fmax, recovering_);
   }
 
-  bool recovering() const { return recovering_; }
-
  private:
   static int mask(int side) { return sole_mask(side); }
 
