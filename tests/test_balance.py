@@ -70,6 +70,31 @@ def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks
     assert log.zmp_margin.min() > 0.005  # the whole walk's ZMP, double supports included [m]
 
 
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_where_a_sole_carries_a_third_of_the_weight(
+        walks, name):
+    """The same check on each sole of a double support that carries 30 % of the weight or
+    more. Below that the floor, not the QP, decides where a sole presses: a leaving or
+    landing sole at 10-30 % of the weight has its CoP past 0.9 of the margin, on an edge, at
+    some ticks (measured 2026-12-24: Talos 100 of 777 such samples, G1 12 of 630;
+    docs/control.md), while it stays flat on the floor (the verdict's tilt and slip checks
+    hold)."""
+    log, b = walks[name], load_robot(name)
+    ds = log.phase == "ds"
+    for j, side in enumerate(("right", "left")):
+        R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
+        f = np.einsum("nji,nj->ni", R, log.sole_force[ds, j])  # in the sole's frame
+        on = f[:, 2] >= 0.3 * b.mass * 9.81
+        assert on.sum() > 1000  # most of the double supports' samples [-]
+        f = f[on]
+        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
+        cop = np.einsum("nji,nj->ni", R[on], log.sole_cop[ds, j][on] - p[on])
+        x0, x1, y0, y1 = rectangle(b, side)
+        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
+        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+
+
 def standing_state(b, rng):
     q = b.q0.copy()
     q[7:] += rng.uniform(-0.05, 0.05, b.model.nq - 7)
@@ -268,6 +293,21 @@ def test_the_recovery_is_what_survives_a_push_towards_the_stance_side_and_an_unp
         assert walk(b, 8, controller="wbc", push=lateral_push(b, case)).verdict != "walks", case
     alone = walk(b, 8, controller="wbc")
     assert np.array_equal(alone.q, walks[name].q) and np.array_equal(alone.tau, walks[name].tau)
+
+
+def test_a_push_in_the_last_double_support_that_slides_a_sole_ends_the_walk_there(talos):
+    """-97.4 N (0.2 m/s) for 0.1 s at 7.6 s, in Talos's last double support, unloads the
+    left sole, and the floor lets it slide (15.5 mm by the walk's end when the double
+    support was not judged). The walk slips at the first sample the sole is more than 5 mm
+    from where it landed, measured here from its logged placements, and ends there."""
+    log = walk(talos, 8, controller="wbc", push=(7.6, 7.7, (0.0, -0.2 * talos.mass / 0.1, 0.0)))
+    assert log.verdict == "slips" and log.verdict_detail.startswith("left sole in double support"), log.verdict_line()
+    landed = np.flatnonzero((log.phase == "ss-right")[:-1] & (log.phase == "ds")[1:])[-1] + 1  # its touchdown
+    p = log.sole_placement[landed:, 1, :2, 3]
+    slid = np.linalg.norm(p - p[0], axis=1)
+    first = landed + int(np.argmax(slid > 0.005))
+    assert slid.max() > 0.005 and log.time[first] == log.verdict_time == log.time[-1]
+    assert 7.6 < log.verdict_time and np.all(log.phase[landed:] == "ds")
 
 
 _UNPUSHED: dict = {}

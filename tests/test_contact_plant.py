@@ -1,5 +1,7 @@
 """The MuJoCo contact plant against physics, against Pinocchio, and its verdicts."""
 
+from dataclasses import replace
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -208,8 +210,6 @@ def test_tipping_allowed_to_go_on_it_ends_when_the_sole_lifts(thesis):
 
 def test_a_torso_out_of_its_band_is_a_fall(thesis):
     """The falls check on a constructed log: the torso point dropped by 60 % from t = 1 s."""
-    from dataclasses import replace
-
     from biped_pin.gait.verdict import judge
 
     log = walk(thesis, 1, criteria=Criteria(plane="sagittal"))
@@ -270,3 +270,64 @@ def test_the_thesis_double_support_holds_the_next_step_s_posture_in_its_frame(th
     assert list(np.unique(log.mirrored[log.phase == "ds"])) == [False, True]
     with pytest.raises(InvalidParameter, match="standing on both feet"):
         plan(thesis, 2, WalkGait(ds_duration=0.2, first_ds=0.5))
+
+
+@pytest.fixture(scope="module")
+def with_double_support(thesis):
+    """One step of the thesis robot with a 0.2 s double support at its change of base, in
+    the planar contact plant (it walks: tests/test_gait_interface.py)."""
+    from biped_pin import default_gait
+
+    log = walk(thesis, 1, replace(default_gait(thesis), ds_duration=0.2), plant="contact-planar")
+    assert log.verdict == "walks" and "ds" in log.phase, log.verdict_line()
+    return log
+
+
+def moved(log, leg: str, at, shift=(0.0, 0.0, 0.0), roll: float = 0.0):
+    """The log with ``leg``'s sole moved by ``shift`` [m] and rolled by ``roll`` [rad] at the
+    samples ``at`` (a mask)."""
+    T = log.sole_placement.copy()
+    j = ("right", "left").index(leg)
+    T[at, j, :3, 3] += shift
+    T[at, j, :3, :3] = T[at, j, :3, :3] @ pin.rpy.rpyToMatrix(roll, 0.0, 0.0)
+    return replace(log, sole_placement=T)
+
+
+def test_a_sole_that_slides_in_double_support_slips_there(with_double_support):
+    """A standing sole is judged from touchdown to lift-off: moved 6 mm from the double
+    support's 50th sample on, the landed left sole slips at that sample, named as in double
+    support; 3 mm in the double support and 3 more in its own single support add up to a
+    slip too (measured from where it landed, not from where its single support began)."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    ds = np.flatnonzero(log.phase == "ds")
+    k = ds[50]
+    v = judge(moved(log, "left", np.arange(log.time.size) >= k, (0.006, 0.0, 0.0)), Criteria(), contact=True)
+    assert (v.kind, v.time) == ("slips", log.time[k]), v
+    assert "left sole in double support slid 6.0 mm" in v.detail
+    after = ds[-1] + 10  # 10 samples into the left sole's single support
+    assert log.phase[after] == "ss-left"
+    i = np.arange(log.time.size)
+    steps = np.where(i >= k, 0.003, 0.0) + np.where(i >= after, 0.003, 0.0)  # [m]
+    T = log.sole_placement.copy()
+    T[:, 1, 0, 3] += steps
+    v = judge(replace(log, sole_placement=T), Criteria(), contact=True)
+    assert (v.kind, v.time) == ("slips", log.time[after]), v
+    assert "left sole slid 6.0 mm" in v.detail
+
+
+def test_a_sole_that_tilts_in_double_support_tips_there_and_one_that_lands_tilted_scuffs(with_double_support):
+    """Rolled 0.06 rad (past the 0.05 rad tilt) from the double support's 50th sample, the
+    right sole, about to leave, tips there; the left sole rolled 0.03 rad (past the 0.02 rad
+    landing tilt) at its touchdown only, the double support's first sample, scuffs there."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    ds = np.flatnonzero(log.phase == "ds")
+    v = judge(moved(log, "right", np.arange(log.time.size) >= ds[50], roll=0.06), Criteria(), contact=True)
+    assert (v.kind, v.time) == ("tips", log.time[ds[50]]), v
+    assert v.detail.startswith("right sole in double support, ") and "tilted 0.060 rad" in v.detail
+    v = judge(moved(log, "left", np.arange(log.time.size) == ds[0], roll=0.03), Criteria(), contact=True)
+    assert (v.kind, v.time) == ("scuffs", log.time[ds[0]]), v
+    assert "left foot landed tilted 0.030 rad" in v.detail

@@ -13,10 +13,12 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
   does. In every plant, a joint faster than its velocity limit;
 - ``falls``: the torso point (the base for a floating robot) leaves its height band;
 - ``tips``: a sole rotates about one of its edges (toe, heel, inner, outer). A
-  contact plant sees the stance sole tilt; the welded, constrained and ideal
+  contact plant sees a standing sole tilt (the stance sole, or either in double
+  support: from its touchdown to its lift-off); the welded, constrained and ideal
   plants hold the soles flat by construction, so there the ZMP leaving the real
   support polygon is the tipping (the foot would rotate about that edge);
-- ``slips``: the stance sole slides more than ``Criteria.slip_distance``, or (a
+- ``slips``: a standing sole slides more than ``Criteria.slip_distance`` from where
+  it stood at its touchdown (in double support too), or (a
   plant that holds the soles) the friction ratio |F_t| / F_z it needs exceeds
   the floor's friction;
 - ``lifts``: the stance sole's normal force reaches zero (the ground would have to pull);
@@ -50,8 +52,9 @@ class Criteria:
 
     Attributes:
         friction: The floor's friction coefficient mu (Coulomb) [-].
-        slip_distance: How far a stance sole may slide before it slips [m].
-        tilt: How far a stance sole may rotate off the floor before it tips [rad].
+        slip_distance: How far a standing sole may slide, from touchdown to lift-off, before
+            it slips [m].
+        tilt: How far a standing sole may rotate off the floor before it tips [rad].
         floor_tolerance: How far a sole may pass below the floor [m].
         landing_tilt: How tilted a foothold may land [rad].
         tracking: The largest joint tracking error before the walk has diverged [rad].
@@ -186,19 +189,12 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
           lambda k: f"torso point at z = {top[k]:.3f} m, started at {z0:.3f} m")
     ss = np.char.startswith(log.phase.astype(str), "ss-")
     stance_j = np.where(log.phase == "ss-left", 1, 0)
-    stance_T = log.sole_placement[np.arange(n), stance_j]
     if contact:
-        tilt = _tilt(stance_T[:, :3, :3])
-        first("tips", ss & (tilt > criteria.tilt),
-              lambda k: f"{log.phase[k][3:]} sole, {_tilt_edge(stance_T[k], log.phase[k][3:])}, tilted {tilt[k]:.3f} rad")
-        slide = np.zeros(n)
-        for i in np.unique(log.step_index):
-            sel = (log.step_index == i) & ss
-            if sel.any():
-                p0 = stance_T[np.argmax(sel), :2, 3]
-                slide[sel] = np.linalg.norm(stance_T[sel, :2, 3] - p0, axis=1)
-        first("slips", slide > criteria.slip_distance,
-              lambda k: f"{log.phase[k][3:]} sole slid {slide[k] * 1e3:.1f} mm")
+        slide, tilt = _standing_soles(log)
+        tilted = tilt > criteria.tilt
+        first("tips", np.any(tilted, axis=1), lambda k: _tip_detail(log, k, tilted[k], tilt[k]))
+        slid = slide > criteria.slip_distance
+        first("slips", np.any(slid, axis=1), lambda k: _slip_detail(log, k, slid[k], slide[k]))
     else:
         margin = log.zmp_margin if criteria.plane == "3d" else log.sagittal_margin
         first("tips", finite & np.isfinite(margin) & (margin < 0),
@@ -212,12 +208,19 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
                                                                 f"{fz[k]:.1f} N")
     low = log.sole_placement[:, :, 2, 3].min(axis=1)
     first("scuffs", finite & (low < -criteria.floor_tolerance), lambda k: f"a sole {-low[k] * 1e3:.1f} mm below the floor")
+    # A foot lands where a single support starts on it, and (with double supports) where
+    # the double support after the other foot's single support starts: its touchdown.
     starts = np.flatnonzero(np.diff(log.step_index)) + 1
     landing = np.zeros(n, dtype=bool)
-    land_tilt = _tilt(stance_T[:, :3, :3])
+    land_j = stance_j.copy()
     for s in starts:
-        landing[s] = bool(ss[s] and land_tilt[s] > criteria.landing_tilt)
-    first("scuffs", finite & landing, lambda k: f"{log.phase[k][3:]} foot landed tilted {land_tilt[k]:.3f} rad")
+        if not ss[s] and log.phase[s] == "ds" and ss[s - 1]:
+            land_j[s] = 0 if log.phase[s - 1] == "ss-left" else 1
+    land_tilt = _tilt(log.sole_placement[np.arange(n), land_j, :3, :3])
+    for s in starts:
+        landing[s] = bool((ss[s] or ss[s - 1]) and land_tilt[s] > criteria.landing_tilt)
+    first("scuffs", finite & landing,
+          lambda k: f"{('right', 'left')[land_j[k]]} foot landed tilted {land_tilt[k]:.3f} rad")
     if failure is not None:  # the plant stopped at it: nothing after it was simulated
         k = int(np.searchsorted(t, failure[0], side="right")) - 1  # the last sample before it (-1: none)
         fails.append((max(k, 0), KINDS.index("diverged"), "diverged", failure[1]))
@@ -228,6 +231,45 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     if failure is not None and detail == failure[1]:
         return Verdict(kind, float(failure[0]), detail)
     return Verdict(kind, float(t[at]), detail)
+
+
+def _standing_soles(log) -> tuple[Array, Array]:
+    """Each sole's slide from where its contact span began [m] and its tilt [rad], (N, 2)
+    each, right then left; zero where the sole swings.
+
+    A sole stands from its first sample of a double support or of its own single support
+    to its last before it swings (or the log's end): from touchdown to lift-off. It must
+    not slide or tilt over the whole span, in double support as in single support.
+    """
+    n = log.time.size
+    slide, tilt = np.zeros((n, 2)), np.zeros((n, 2))
+    for j, leg in enumerate(("right", "left")):
+        on = (log.phase == "ds") | (log.phase == f"ss-{leg}")
+        begins = on & ~np.concatenate(([False], on[:-1]))
+        anchor = np.flatnonzero(begins)[np.maximum(np.cumsum(begins) - 1, 0)] if begins.any() else np.zeros(n, int)
+        T = log.sole_placement[:, j]
+        slide[:, j] = np.where(on, np.linalg.norm(T[:, :2, 3] - T[anchor, :2, 3], axis=1), 0.0)
+        tilt[:, j] = np.where(on, _tilt(T[:, :3, :3]), 0.0)
+    return slide, tilt
+
+
+def _which_sole(log, k: int, hit: NDArray[np.bool_], value: Array) -> tuple[int, str]:
+    """(index, name) of the sole a failure at sample ``k`` belongs to: the one past the
+    threshold, the larger if both; "in double support" said where both stand.
+    """
+    j = int(np.argmax(np.where(hit, value, -np.inf)))
+    leg = ("right", "left")[j]
+    return j, f"{leg} sole" + (" in double support" if log.phase[k] == "ds" else "")
+
+
+def _tip_detail(log, k: int, hit: NDArray[np.bool_], tilt: Array) -> str:
+    j, name = _which_sole(log, k, hit, tilt)
+    return f"{name}, {_tilt_edge(log.sole_placement[k, j], ('right', 'left')[j])}, tilted {tilt[j]:.3f} rad"
+
+
+def _slip_detail(log, k: int, hit: NDArray[np.bool_], slide: Array) -> str:
+    j, name = _which_sole(log, k, hit, slide)
+    return f"{name} slid {slide[j] * 1e3:.1f} mm"
 
 
 def _joint(limits: Limits | None, j: int) -> str:
