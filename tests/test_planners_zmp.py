@@ -269,3 +269,22 @@ def test_the_infeasible_plan_s_message_holds_without_a_double_support():
     err = infeasible(sup, 0.01, 0.85)
     assert isinstance(err, InfeasiblePlan) and "longest transfer is 0.000 m" in str(err)
     assert f"the last support {sup[-1].end - sup[-1].start:.2f} s" in str(err)
+
+
+@pytest.mark.parametrize("solver", ["sparse", "dense"])
+def test_the_infeasible_plan_says_whether_the_steps_or_only_the_stop_cannot_be(solver):
+    """Talos-like 0.3 m steps at 0.6 s / 0.1 s: with a last double support of 0.1 s the plan
+    exists, with 0.05 s it does not, and the error names the last support as the cause (the
+    end's DCM can be held in it, not brought to rest). 0.8 m steps at 0.3 s stay infeasible
+    with a 3 s last double support, and the error names the transfer, not the stop."""
+    def walk_of(length, ss, ds, last):
+        return timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, length), ss, ds, SOLE, last_ds=last)
+
+    plan_lipm(walk_of(0.3, 0.6, 0.1, 0.1), 0.85, solver=solver)
+    with pytest.raises(InfeasiblePlan, match=re.escape("the steps alone are feasible, the last support (0.05 s) is "
+                                                       "too short to stop the CoM")):
+        plan_lipm(walk_of(0.3, 0.6, 0.1, 0.05), 0.85, solver=solver)
+    with pytest.raises(InfeasiblePlan, match=re.escape("the longest transfer is 0.825 m with 0.30 s single supports")) \
+            as err:
+        plan_lipm(walk_of(0.8, 0.3, 0.05, 3.0), 0.85, solver=solver)
+    assert "a longer last double support" not in str(err.value)

@@ -32,6 +32,7 @@ from biped_pin.planners.lipm_plan import (
     W_ZMP,
     ZMP_MARGIN,
     LipmPlan,
+    halfplanes,
     infeasible,
     integrate_jerk,
     qp_grid,
@@ -111,8 +112,15 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
     Aeq = np.block([[xN_u, np.zeros((3, N))], [np.zeros((3, N)), xN_u]])
     beq = np.concatenate([np.array([end[0], 0, 0]) - Ak[N] @ x0[0], np.array([end[1], 0, 0]) - Ak[N] @ x0[1]])
     u = solve_qp(P, q, G, h, Aeq, beq, solver="daqp")
-    if u is None:
-        raise infeasible(supports, margin, height)
+    if u is None:  # infeasible: are the steps, or only the stop at rest? The end's DCM held in the last
+        # support instead (a state the CoM can be stopped from, given time): xi_N = c_N + v_N / omega.
+        omega = np.sqrt(g / height)
+        a, b = halfplanes(supports[-1].polygon)
+        xi_u = xN_u[0] + xN_u[1] / omega
+        xi_0 = [(Ak[N][0] + Ak[N][1] / omega) @ x0[axis] for axis in range(2)]
+        Gc = np.vstack([G, np.hstack([a[:, :1] * xi_u, a[:, 1:] * xi_u])])
+        hc = np.concatenate([h, b - margin - a[:, 0] * xi_0[0] - a[:, 1] * xi_0[1]])
+        raise infeasible(supports, margin, height, moving=solve_qp(P, q, Gc, hc, solver="daqp") is not None)
     ux, uy = u[:N], u[N:]
     return integrate_jerk(t, x0, ux, uy, dt, height, g)
 

@@ -115,15 +115,26 @@ def zmp_sites(supports, t: Array, dt: float):
                 yield (kind, ks, *halfplanes(sp.polygon))
 
 
-def infeasible(supports, margin: float, height: float) -> InfeasiblePlan:
-    """The error of a request no CoM motion meets: its longest transfer and its timing."""
+def infeasible(supports, margin: float, height: float, moving: bool | None = None) -> InfeasiblePlan:
+    """The error of a request no CoM motion meets: its longest transfer and its timing.
+
+    ``moving``: whether the same supports have a plan without the end at rest (the caller
+    solved that too; None: not known). With one, the steps are feasible and only the stop
+    is not: the last support is too short to bring the CoM to rest over it.
+    """
     lengths = [np.linalg.norm(b.zmp_to - b.zmp_from) for b in supports if b.phase == "ds"]
     ss = next((s.end - s.start for s in supports if s.phase != "ds"), 0.0)
     last = supports[-1].end - supports[-1].start
+    if moving:
+        return InfeasiblePlan(f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports and ends at "
+                              f"rest: the steps alone are feasible, the last support ({last:.2f} s) is too short "
+                              f"to stop the CoM over it at a {height:.3f} m CoM height (a longer last double "
+                              "support, or slower or shorter last steps)")
+    remedy = "shorter steps, slower steps or a lower margin" if moving is False else \
+        "shorter steps, slower steps, a longer last double support or a lower margin"
     return InfeasiblePlan(f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports: the longest "
                           f"transfer is {max(lengths, default=0.0):.3f} m with {ss:.2f} s single supports at a "
-                          f"{height:.3f} m CoM height, the last support {last:.2f} s (shorter steps, slower steps, "
-                          "a longer last double support or a lower margin)")
+                          f"{height:.3f} m CoM height, the last support {last:.2f} s ({remedy})")
 
 
 def resample(plan: LipmPlan, time: Array) -> LipmPlan:

@@ -26,7 +26,17 @@ from numpy.typing import NDArray
 
 from biped_pin.errors import InfeasiblePlan
 from biped_pin.planners.footsteps import Support, zmp_reference
-from biped_pin.planners.lipm_plan import W_JERK, W_ZMP, ZMP_MARGIN, LipmPlan, infeasible, integrate_jerk, qp_grid, zmp_sites
+from biped_pin.planners.lipm_plan import (
+    W_JERK,
+    W_ZMP,
+    ZMP_MARGIN,
+    LipmPlan,
+    halfplanes,
+    infeasible,
+    integrate_jerk,
+    qp_grid,
+    zmp_sites,
+)
 from biped_pin.planners.preview import cart_table
 
 Array = NDArray[np.float64]
@@ -126,13 +136,28 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
     G = _csc(rows, cols, vals, (m, n))
     h = np.concatenate(sites) if sites else np.zeros(0)
     import piqp
+    import scipy.sparse as sp
 
     answer = solve_problem(Problem(P, q, G, h, Aeq, beq), solver="piqp", backend="sparse", eps_abs=EPS,
                            eps_rel=EPS_REL, max_iter=MAX_ITER, verbose=False)
     if not answer.found:
         status = answer.extras["info"].status
-        if status == piqp.PIQP_PRIMAL_INFEASIBLE:
-            raise infeasible(supports, margin, height)
+        if status == piqp.PIQP_PRIMAL_INFEASIBLE:  # are the steps infeasible, or only the stop at rest?
+            # The end's DCM held in the last support instead of the end at rest (lipm_mpc's test).
+            free = np.ones(beq.size, dtype=bool)
+            for axis in range(2):
+                free[axis * (3 * N + 3) + 3 * N + r3] = False
+            a, b = halfplanes(supports[-1].polygon)
+            k = np.arange(a.shape[0])
+            cap = _csc([np.broadcast_to(k[:, None], (k.size, 4))],
+                       [np.broadcast_to(np.concatenate([xi(0, np.array([N])) + np.arange(2),
+                                                        xi(1, np.array([N])) + np.arange(2)]), (k.size, 4))],
+                       [np.column_stack([a[:, 0], a[:, 0] / np.sqrt(g / height), a[:, 1], a[:, 1] / np.sqrt(g / height)])],
+                       (k.size, n))
+            moving = solve_problem(Problem(P, q, sp.vstack([G, cap]).tocsc(), np.concatenate([h, b - margin]),
+                                           Aeq.tocsr()[free].tocsc(), beq[free]), solver="piqp", backend="sparse",
+                                   eps_abs=EPS, eps_rel=EPS_REL, max_iter=MAX_ITER, verbose=False)
+            raise infeasible(supports, margin, height, moving=bool(moving.found))
         raise InfeasiblePlan(f"the ZMP-constrained LIPM QP was not solved (PIQP: {status.name} after "
                              f"{answer.extras['info'].iter} iterations) for {N} steps of {dt} s")
     z = np.asarray(answer.x)
