@@ -331,3 +331,37 @@ def test_a_sole_that_tilts_in_double_support_tips_there_and_one_that_lands_tilte
     v = judge(moved(log, "left", np.arange(log.time.size) == ds[0], roll=0.03), Criteria(), contact=True)
     assert (v.kind, v.time) == ("scuffs", log.time[ds[0]]), v
     assert "left foot landed tilted 0.030 rad" in v.detail
+
+
+def test_a_sole_that_rises_off_the_floor_in_double_support_lifts_there(thesis, with_double_support):
+    """Raised 6 mm, flat, from the double support's 50th sample, the right sole lifts there
+    (its force is not looked at: the other sole may carry the weight). Tilted instead by
+    0.04 rad about its toe edge (within the tilt limit; its centre rises, its toe stays
+    down) it has not left the floor; nor has a landing sole that touches down 3 mm high and
+    settles onto the floor over 10 ms: the rise is the lowest corner's, from the lowest it
+    stood since its touchdown."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    soles = (thesis.support_polygon("right"), thesis.support_polygon("left"))
+    ds = np.flatnonzero(log.phase == "ds")
+    after = np.arange(log.time.size) >= ds[50]
+    v = judge(moved(log, "right", after, (0.0, 0.0, 0.006)), Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("lifts", log.time[ds[50]]), v
+    assert v.detail == "right sole in double support rose 6.0 mm off the floor"
+    assert judge(moved(log, "right", after, (0.0, 0.0, 0.006)), Criteria(), contact=True).kind == "walks"  # no soles
+    toe = soles[0][:, 0].max()  # [m] the toe edge's x in the sole frame
+    pitch = 0.04  # [rad] heel up about the toe edge: the centre rises toe * sin(pitch)
+    T = log.sole_placement.copy()
+    on = after & (log.phase == "ds")
+    R = T[on, 0, :3, :3] @ pin.rpy.rpyToMatrix(0.0, pitch, 0.0)
+    T[on, 0, :3, 3] += T[on, 0, :3, 0] * toe - R @ [toe, 0.0, 0.0]  # the toe edge's centre kept where it was
+    T[on, 0, :3, :3] = R
+    assert T[on, 0, 2, 3].min() > 0.002  # the centre is up [m]
+    assert judge(replace(log, sole_placement=T), Criteria(), contact=True, soles=soles).kind == "walks"
+    T = log.sole_placement.copy()
+    T[ds[:11], 1, 2, 3] += np.linspace(0.003, 0.0, 11)  # [m] the left sole settling after its touchdown
+    assert judge(replace(log, sole_placement=T), Criteria(), contact=True, soles=soles).kind == "walks"
+    T[ds[50]:ds[-1] + 1, 1, 2, 3] += 0.0055  # then 5.5 mm up off the floor: 2.5 mm above its touchdown [m]
+    v = judge(replace(log, sole_placement=T), Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("lifts", log.time[ds[50]]), v

@@ -165,7 +165,7 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
     )
     weight = biped.mass * float(np.linalg.norm(biped.robot.model.gravity.linear))
     v = judge(provisional, Criteria() if criteria is None else criteria, contact, weight=weight, limits=limits,
-              failure=run.failure)
+              failure=run.failure, soles=(biped.support_polygon("right"), biped.support_polygon("left")))
     log = replace(provisional, verdict=v.kind, verdict_time=v.time, verdict_detail=v.detail)
     return until(log, v.time) if end_at_verdict else log
 

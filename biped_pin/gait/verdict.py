@@ -21,7 +21,10 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
   it stood at its touchdown (in double support too), or (a
   plant that holds the soles) the friction ratio |F_t| / F_z it needs exceeds
   the floor's friction;
-- ``lifts``: the stance sole's normal force reaches zero (the ground would have to pull);
+- ``lifts``: the stance sole's normal force reaches zero (the ground would have to pull),
+  or (a contact plant, the soles' polygons given) a standing sole's lowest corner rises
+  more than ``Criteria.lift_height`` above the lowest it stood since its touchdown (in
+  double support too: the whole sole has left the floor; a tipping sole keeps its edge down);
 - ``scuffs``: a sole passes below the floor by more than ``Criteria.floor_tolerance``,
   or a foot lands tilted by more than ``Criteria.landing_tilt``.
 
@@ -55,6 +58,8 @@ class Criteria:
         slip_distance: How far a standing sole may slide, from touchdown to lift-off, before
             it slips [m].
         tilt: How far a standing sole may rotate off the floor before it tips [rad].
+        lift_height: How far a standing sole's lowest corner may rise above the lowest it
+            stood since its touchdown before the sole has left the floor [m].
         floor_tolerance: How far a sole may pass below the floor [m].
         landing_tilt: How tilted a foothold may land [rad].
         tracking: The largest joint tracking error before the walk has diverged [rad].
@@ -71,6 +76,7 @@ class Criteria:
     friction: float = 1.0
     slip_distance: float = 0.005
     tilt: float = 0.05
+    lift_height: float = 0.005
     floor_tolerance: float = 0.001
     landing_tilt: float = 0.02
     tracking: float = 0.5
@@ -80,8 +86,8 @@ class Criteria:
     plane: str = "3d"
 
     def __post_init__(self) -> None:
-        check_fields(self, ("friction", "slip_distance", "tilt", "floor_tolerance", "landing_tilt", "tracking",
-                            "torso_band", "ground_force", "joint_speed"), "criteria", InvalidParameter)
+        check_fields(self, ("friction", "slip_distance", "tilt", "lift_height", "floor_tolerance", "landing_tilt",
+                            "tracking", "torso_band", "ground_force", "joint_speed"), "criteria", InvalidParameter)
         if self.plane not in ("3d", "sagittal"):
             raise InvalidParameter(f"criteria plane = {self.plane!r}, expected '3d' or 'sagittal'")
 
@@ -142,7 +148,7 @@ def friction_needed(phase: NDArray[np.str_], sole_force: Array, ground_force: Ar
 
 
 def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None, limits: Limits | None = None,
-          failure: tuple[float, str] | None = None) -> Verdict:
+          failure: tuple[float, str] | None = None, soles: tuple[Array, Array] | None = None) -> Verdict:
     """The verdict of a walk log (:class:`~biped_pin.gait.log.WalkLog`).
 
     Args:
@@ -153,6 +159,9 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
         weight: The robot's weight [N] (the ground-force check; none without it).
         limits: The actuators' limits (``saturates``; none without them).
         failure: (time [s], what) of a blow-up the plant saw (it stopped there).
+        soles: The right and left soles' polygons in their own frames, (K, 2) each [m]
+            (``Biped.support_polygon``): a contact plant's soles lifting off the floor is
+            judged with them, not without.
     """
     t, n = log.time, log.time.size
     fails: list[tuple[int, int, str, str]] = []  # (sample, priority, kind, detail)
@@ -190,7 +199,7 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     ss = np.char.startswith(log.phase.astype(str), "ss-")
     stance_j = np.where(log.phase == "ss-left", 1, 0)
     if contact:
-        slide, tilt = _standing_soles(log)
+        slide, tilt, rise = _standing_soles(log, soles)
         tilted = tilt > criteria.tilt
         first("tips", np.any(tilted, axis=1), lambda k: _tip_detail(log, k, tilted[k], tilt[k]))
         slid = slide > criteria.slip_distance
@@ -206,6 +215,9 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     fz = np.where(ss, log.sole_force[np.arange(n), stance_j, 2], log.ground_force[:, 2])
     first("lifts", finite & (log.lifted | (fz <= 0)), lambda k: f"{_sole_name(log.phase[k])}, normal force "
                                                                 f"{fz[k]:.1f} N")
+    if contact and soles is not None:
+        risen = rise > criteria.lift_height
+        first("lifts", np.any(risen, axis=1), lambda k: _rise_detail(log, k, risen[k], rise[k]))
     low = log.sole_placement[:, :, 2, 3].min(axis=1)
     first("scuffs", finite & (low < -criteria.floor_tolerance), lambda k: f"a sole {-low[k] * 1e3:.1f} mm below the floor")
     # A foot lands where a single support starts on it, and (with double supports) where
@@ -233,16 +245,17 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     return Verdict(kind, float(t[at]), detail)
 
 
-def _standing_soles(log) -> tuple[Array, Array]:
-    """Each sole's slide from where its contact span began [m] and its tilt [rad], (N, 2)
-    each, right then left; zero where the sole swings.
+def _standing_soles(log, soles: tuple[Array, Array] | None) -> tuple[Array, Array, Array]:
+    """Each sole's slide from where its contact span began [m], its tilt [rad] and its
+    lowest corner's height above the lowest it stood since the span began [m] (zero
+    without the polygons ``soles``), (N, 2) each, right then left; zero where the sole swings.
 
     A sole stands from its first sample of a double support or of its own single support
     to its last before it swings (or the log's end): from touchdown to lift-off. It must
     not slide or tilt over the whole span, in double support as in single support.
     """
     n = log.time.size
-    slide, tilt = np.zeros((n, 2)), np.zeros((n, 2))
+    slide, tilt, rise = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
     for j, leg in enumerate(("right", "left")):
         on = (log.phase == "ds") | (log.phase == f"ss-{leg}")
         begins = on & ~np.concatenate(([False], on[:-1]))
@@ -250,7 +263,13 @@ def _standing_soles(log) -> tuple[Array, Array]:
         T = log.sole_placement[:, j]
         slide[:, j] = np.where(on, np.linalg.norm(T[:, :2, 3] - T[anchor, :2, 3], axis=1), 0.0)
         tilt[:, j] = np.where(on, _tilt(T[:, :3, :3]), 0.0)
-    return slide, tilt
+        if soles is None:
+            continue
+        P = np.asarray(soles[j], dtype=float)
+        z = T[:, 2, 3] + (T[:, 2, :2] @ P.T).min(axis=1)  # the lowest corner's height [m]
+        for k0, k1 in zip(np.flatnonzero(begins), np.flatnonzero(on & ~np.concatenate((on[1:], [False]))) + 1):
+            rise[k0:k1, j] = z[k0:k1] - np.minimum.accumulate(z[k0:k1])  # each span, from its touchdown
+    return slide, tilt, rise
 
 
 def _which_sole(log, k: int, hit: NDArray[np.bool_], value: Array) -> tuple[int, str]:
@@ -270,6 +289,11 @@ def _tip_detail(log, k: int, hit: NDArray[np.bool_], tilt: Array) -> str:
 def _slip_detail(log, k: int, hit: NDArray[np.bool_], slide: Array) -> str:
     j, name = _which_sole(log, k, hit, slide)
     return f"{name} slid {slide[j] * 1e3:.1f} mm"
+
+
+def _rise_detail(log, k: int, hit: NDArray[np.bool_], rise: Array) -> str:
+    j, name = _which_sole(log, k, hit, rise)
+    return f"{name} rose {rise[j] * 1e3:.1f} mm off the floor"
 
 
 def _joint(limits: Limits | None, j: int) -> str:
