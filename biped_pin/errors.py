@@ -53,4 +53,13 @@ class SingularConfiguration(BipedError, ValueError):
 
 
 class InfeasiblePlan(BipedError, ValueError):
-    """No motion of the planner's model keeps the ZMP inside the supports at the asked timing."""
+    """No motion of the planner's model keeps the ZMP inside the supports at the asked timing.
+
+    ``cause``: what the planner found infeasible, where it could tell (``"steps"``, the
+    ``"stop"`` at rest over the last support, the ``"start"`` from rest in the first
+    double support; None where the solver did not finish).
+    """
+
+    def __init__(self, message: str, cause: str | None = None):
+        super().__init__(message)
+        self.cause = cause

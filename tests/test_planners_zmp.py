@@ -80,15 +80,20 @@ def test_the_qp_keeps_the_zmp_in_every_support_and_obeys_the_lipm_exactly():
 
 
 def test_a_step_longer_than_the_support_allows_is_infeasible():
-    """0.8 m steps at 0.3 s single supports with 50 ms double supports: the DCM cannot get
-    from one sole to the next without the ZMP leaving them, and the planner says so."""
+    """0.8 m steps at 0.3 s single supports with 20 ms double supports (2 s first and last
+    ones): the ZMP cannot cross from one sole to the next in so short a double support on
+    the QP's 50 ms steps, and the planner says so, naming the transfer and its double
+    support (with 0.05 s double supports the same steps plan: tested below)."""
     import warnings
 
-    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.8), 0.3, 0.05, SOLE)
+    sup = timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.8), 0.3, 0.02, SOLE, first_ds=2.0, last_ds=2.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the solver's own warning does not reach the user: the error says it
-        with pytest.raises(InfeasiblePlan, match="0.825 m with 0.30 s single supports"):
+        with pytest.raises(InfeasiblePlan, match="0.825 m in a 0.02 s double support with 0.30 s single supports") \
+                as err:
             plan_lipm(sup, 0.85)
+    assert err.value.cause == "steps" and "longer double supports" in str(err.value)
+    plan_lipm(timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.8), 0.3, 0.05, SOLE, first_ds=2.0, last_ds=2.0), 0.85)
 
 
 def test_preview_control_follows_the_reference_but_nothing_bounds_its_zmp():
@@ -268,15 +273,15 @@ def test_the_infeasible_plan_s_message_holds_without_a_double_support():
     sup = [s for s in timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 2, 0.2), 0.6, 0.2, SOLE) if s.phase != "ds"]
     err = infeasible(sup, 0.01, 0.85)
     assert isinstance(err, InfeasiblePlan) and "longest transfer is 0.000 m" in str(err)
-    assert f"the last support {sup[-1].end - sup[-1].start:.2f} s" in str(err)
+    assert "0.000 m with 0.60 s single supports" in str(err)
 
 
 @pytest.mark.parametrize("solver", ["sparse", "dense"])
 def test_the_infeasible_plan_says_whether_the_steps_or_only_the_stop_cannot_be(solver):
     """Talos-like 0.3 m steps at 0.6 s / 0.1 s: with a last double support of 0.1 s the plan
     exists, with 0.05 s it does not, and the error names the last support as the cause (the
-    end's DCM can be held in it, not brought to rest). 0.8 m steps at 0.3 s stay infeasible
-    with a 3 s last double support, and the error names the transfer, not the stop."""
+    end's DCM can be held in it, not brought to rest). 0.8 m steps at 0.3 s / 0.02 s stay
+    infeasible with 3 s first and last double supports, and the error names the transfer."""
     def walk_of(length, ss, ds, last):
         return timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, length), ss, ds, SOLE, last_ds=last)
 
@@ -284,7 +289,26 @@ def test_the_infeasible_plan_says_whether_the_steps_or_only_the_stop_cannot_be(s
     with pytest.raises(InfeasiblePlan, match=re.escape("the steps alone are feasible, the last support (0.05 s) is "
                                                        "too short to stop the CoM")):
         plan_lipm(walk_of(0.3, 0.6, 0.1, 0.05), 0.85, solver=solver)
-    with pytest.raises(InfeasiblePlan, match=re.escape("the longest transfer is 0.825 m with 0.30 s single supports")) \
+    with pytest.raises(InfeasiblePlan, match=re.escape("the longest transfer is 0.825 m in a 0.02 s double support")) \
             as err:
-        plan_lipm(walk_of(0.8, 0.3, 0.05, 3.0), 0.85, solver=solver)
-    assert "a longer last double support" not in str(err.value)
+        plan_lipm(timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.8), 0.3, 0.02, SOLE, first_ds=3.0, last_ds=3.0),
+                  0.85, solver=solver)
+    assert "a longer last double support" not in str(err.value) and err.value.cause == "steps"
+
+
+@pytest.mark.parametrize("solver", ["sparse", "dense"])
+def test_a_first_double_support_too_short_to_leave_is_named_not_the_steps(solver):
+    """From rest, 1 cm steps at 0.6 s / 0.1 s cannot start with a 0.05 s first double
+    support (the CoM cannot get over the first stance sole in time) and can with 0.5 s: the
+    error names the first double support; with the last one too short as well, both."""
+    def walk_of(first, last):
+        return timeline(RIGHT, LEFT, straight(RIGHT, LEFT, 4, 0.01), 0.6, 0.1, SOLE, first_ds=first, last_ds=last)
+
+    plan_lipm(walk_of(0.5, 0.1), 0.85, solver=solver)
+    with pytest.raises(InfeasiblePlan, match=re.escape("the first double support (0.05 s) is too short to bring the "
+                                                       "CoM over the first stance sole")) as err:
+        plan_lipm(walk_of(0.05, 0.1), 0.85, solver=solver)
+    assert err.value.cause == "start" and "last support" not in str(err.value)
+    with pytest.raises(InfeasiblePlan, match=re.escape("and the last support (0.01 s) too short")) as err:
+        plan_lipm(walk_of(0.05, 0.01), 0.85, solver=solver)
+    assert err.value.cause == "start and stop"

@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from biped_pin.errors import InvalidDesign
+from biped_pin.errors import InfeasiblePlan, InvalidDesign
 from biped_pin.planners.footsteps import Support, zmp_reference
 from biped_pin.planners.lipm_plan import (
     W_JERK,
@@ -35,6 +35,7 @@ from biped_pin.planners.lipm_plan import (
     halfplanes,
     infeasible,
     integrate_jerk,
+    longer_start,
     qp_grid,
     resample,
     zmp_sites,
@@ -66,9 +67,26 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
     if solver not in ("sparse", "dense"):
         raise InvalidDesign(f"solver = {solver!r}, expected 'sparse' or 'dense'")
     if solver == "sparse":
-        from biped_pin.planners.lipm_sparse import plan_lipm_sparse
+        from biped_pin.planners.lipm_sparse import plan_lipm_sparse as solve
+    else:
+        solve = _plan_dense
+    try:
+        return solve(supports, height, dt, g, margin, start)
+    except InfeasiblePlan as err:
+        if err.cause != "steps" or not supports or supports[0].phase != "ds":
+            raise
+        try:  # the steps, or the start from rest? The first double support made longer:
+            solve(longer_start(supports), height, dt, g, margin, start)
+        except InfeasiblePlan as again:
+            if again.cause != "stop":
+                raise err from None
+            raise infeasible(supports, margin, height, "start and stop") from None
+        raise infeasible(supports, margin, height, "start") from None
 
-        return plan_lipm_sparse(supports, height, dt, g, margin, start)
+
+def _plan_dense(supports: Sequence[Support], height: float, dt: float = 0.05, g: float = 9.81,
+                margin: float = ZMP_MARGIN, start: Array | None = None) -> LipmPlan:
+    """:func:`plan_lipm`'s condensed form (the jerks only), solved by DAQP."""
     from qpsolvers import solve_qp
 
     N, t = qp_grid(supports, height, dt, g, margin, start)
@@ -120,7 +138,7 @@ def plan_lipm(supports: Sequence[Support], height: float, dt: float = 0.05, g: f
         xi_0 = [(Ak[N][0] + Ak[N][1] / omega) @ x0[axis] for axis in range(2)]
         Gc = np.vstack([G, np.hstack([a[:, :1] * xi_u, a[:, 1:] * xi_u])])
         hc = np.concatenate([h, b - margin - a[:, 0] * xi_0[0] - a[:, 1] * xi_0[1]])
-        raise infeasible(supports, margin, height, moving=solve_qp(P, q, Gc, hc, solver="daqp") is not None)
+        raise infeasible(supports, margin, height, "stop" if solve_qp(P, q, Gc, hc, solver="daqp") is not None else "steps")
     ux, uy = u[:N], u[N:]
     return integrate_jerk(t, x0, ux, uy, dt, height, g)
 

@@ -6,7 +6,7 @@ Shared by the dense QP (:mod:`biped_pin.planners.lipm_mpc`), its sparse form
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -115,26 +115,42 @@ def zmp_sites(supports, t: Array, dt: float):
                 yield (kind, ks, *halfplanes(sp.polygon))
 
 
-def infeasible(supports, margin: float, height: float, moving: bool | None = None) -> InfeasiblePlan:
-    """The error of a request no CoM motion meets: its longest transfer and its timing.
+START_EXTRA = 2.0
+"""[s] How much longer a first double support the planner tries before it blames the start."""
 
-    ``moving``: whether the same supports have a plan without the end at rest (the caller
-    solved that too; None: not known). With one, the steps are feasible and only the stop
-    is not: the last support is too short to bring the CoM to rest over it.
+
+def infeasible(supports, margin: float, height: float, cause: str = "steps") -> InfeasiblePlan:
+    """The error of a request no CoM motion meets, with its ``cause`` (what the caller
+    found by solving variants): ``"steps"`` (the longest transfer and its timing), the
+    ``"stop"`` (the steps have a plan ending with the DCM held in the last support, not
+    at rest), the ``"start"`` (with the first double support :data:`START_EXTRA` longer
+    the plan exists) or ``"start and stop"`` (then only the stop fails).
     """
     lengths = [np.linalg.norm(b.zmp_to - b.zmp_from) for b in supports if b.phase == "ds"]
     ss = next((s.end - s.start for s in supports if s.phase != "ds"), 0.0)
-    last = supports[-1].end - supports[-1].start
-    if moving:
-        return InfeasiblePlan(f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports and ends at "
-                              f"rest: the steps alone are feasible, the last support ({last:.2f} s) is too short "
-                              f"to stop the CoM over it at a {height:.3f} m CoM height (a longer last double "
-                              "support, or slower or shorter last steps)")
-    remedy = "shorter steps, slower steps or a lower margin" if moving is False else \
-        "shorter steps, slower steps, a longer last double support or a lower margin"
-    return InfeasiblePlan(f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports: the longest "
-                          f"transfer is {max(lengths, default=0.0):.3f} m with {ss:.2f} s single supports at a "
-                          f"{height:.3f} m CoM height, the last support {last:.2f} s ({remedy})")
+    first, last = supports[0].end - supports[0].start, supports[-1].end - supports[-1].start
+    head = f"no CoM motion keeps the ZMP {margin * 1e3:.0f} mm inside the supports"
+    if cause == "stop":
+        return InfeasiblePlan(f"{head} and ends at rest: the steps alone are feasible, the last support "
+                              f"({last:.2f} s) is too short to stop the CoM over it at a {height:.3f} m CoM height "
+                              "(a longer last double support, or slower or shorter last steps)", cause)
+    if cause in ("start", "start and stop"):
+        also = "" if cause == "start" else f", and the last support ({last:.2f} s) too short to stop it over"
+        return InfeasiblePlan(f"{head} from rest: the first double support ({first:.2f} s) is too short to bring the "
+                              f"CoM over the first stance sole at a {height:.3f} m CoM height{also} (with the "
+                              f"first {START_EXTRA:g} s longer the steps have a plan)", cause)
+    ds = [b for b in supports if b.phase == "ds"]
+    k = int(np.argmax(lengths)) if lengths else -1
+    within = f" in a {ds[k].end - ds[k].start:.2f} s double support" if k >= 0 else ""
+    return InfeasiblePlan(f"{head}: the longest transfer is {max(lengths, default=0.0):.3f} m{within} with "
+                          f"{ss:.2f} s single supports at a {height:.3f} m CoM height (shorter steps, longer double "
+                          "supports, slower steps or a lower margin)", cause)
+
+
+def longer_start(supports, extra: float = START_EXTRA) -> list:
+    """The supports with the first one ``extra`` [s] longer and every later one as much later."""
+    out = [replace(supports[0], end=supports[0].end + extra)]
+    return out + [replace(s, start=s.start + extra, end=s.end + extra) for s in supports[1:]]
 
 
 def resample(plan: LipmPlan, time: Array) -> LipmPlan:
@@ -148,5 +164,6 @@ def resample(plan: LipmPlan, time: Array) -> LipmPlan:
     return LipmPlan(tt, com, vel, a0 + j * tau, j, plan.height, plan.g)
 
 
-__all__ = ["W_JERK", "W_ZMP", "ZMP_MARGIN", "LipmPlan", "halfplanes", "infeasible", "integrate_jerk", "qp_grid",
+__all__ = ["START_EXTRA", "W_JERK", "W_ZMP", "ZMP_MARGIN", "LipmPlan", "halfplanes", "infeasible", "integrate_jerk",
+           "longer_start", "qp_grid",
            "resample", "zmp_sites"]

@@ -157,7 +157,7 @@ def plan_lipm_sparse(supports: Sequence[Support], height: float, dt: float = 0.0
             moving = solve_problem(Problem(P, q, sp.vstack([G, cap]).tocsc(), np.concatenate([h, b - margin]),
                                            Aeq.tocsr()[free].tocsc(), beq[free]), solver="piqp", backend="sparse",
                                    eps_abs=EPS, eps_rel=EPS_REL, max_iter=MAX_ITER, verbose=False)
-            raise infeasible(supports, margin, height, moving=bool(moving.found))
+            raise infeasible(supports, margin, height, "stop" if moving.found else "steps")
         raise InfeasiblePlan(f"the ZMP-constrained LIPM QP was not solved (PIQP: {status.name} after "
                              f"{answer.extras['info'].iter} iterations) for {N} steps of {dt} s")
     z = np.asarray(answer.x)
