@@ -7,7 +7,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 pytest.importorskip("example_robot_data")
 
-from biped_pin import InvalidParameter, load_robot, walk  # noqa: E402
+from biped_pin import Criteria, InvalidParameter, load_robot, walk  # noqa: E402
 from biped_pin.sim.contact_floating import FloatingContactPlant, StateMap  # noqa: E402
 from biped_pin.sim.factory import get_plant  # noqa: E402
 
@@ -130,8 +130,15 @@ def test_talos_walks_on_a_real_floor(talos):
 
 def test_g1_tips_over_the_heel_the_plan_passes(g1):
     """G1's plan passes its sole hull's heel at the start of single support (-4.4 mm, the
-    constrained plant's inference): on MuJoCo's floor the right foot really rolls over it."""
-    log = walk(g1, 1, controller="ct", plant="contact-3d")
+    constrained plant's inference): on MuJoCo's floor the right foot really rolls over it.
+    Before that the left sole, unloading in the 2 s double support, turns on the floor
+    (27 mrad, 5 mm at a corner by 1.754 s): the walk's verdict; the heel is seen with the
+    slip's distance lifted."""
+    first = walk(g1, 1, controller="ct", plant="contact-3d")
+    assert first.verdict == "slips" and first.verdict_detail.startswith("left sole in double support"), \
+        first.verdict_line()
+    assert 1.5 < first.verdict_time < 2.0
+    log = walk(g1, 1, controller="ct", plant="contact-3d", criteria=Criteria(slip_distance=0.05))
     assert log.verdict in ("tips", "diverged")
     assert "right sole, heel" in log.verdict_detail
     t_tip = float(log.verdict_detail.split("tips at t = ")[1].split(" s")[0]) if log.verdict == "diverged" \

@@ -317,6 +317,28 @@ def test_a_sole_that_slides_in_double_support_slips_there(with_double_support):
     assert "left sole slid 6.0 mm" in v.detail
 
 
+def test_a_sole_that_turns_in_place_slips_at_its_corners(thesis, with_double_support):
+    """Turned 0.1 rad about its own vertical axis from the double support's 50th sample, the
+    left sole's frame stays put and its corners move by 0.1 rad times their distance from it
+    (about 10 mm at the thesis sole's toe): it slips there, with the polygons; without
+    them only the frame is watched."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    soles = (thesis.support_polygon("right"), thesis.support_polygon("left"))
+    ds = np.flatnonzero(log.phase == "ds")
+    T = log.sole_placement.copy()
+    on = (np.arange(log.time.size) >= ds[50]) & (log.phase != "ss-right")
+    T[on, 1, :3, :3] = T[on, 1, :3, :3] @ pin.rpy.rpyToMatrix(0.0, 0.0, 0.1)
+    turned = replace(log, sole_placement=T)
+    reach = np.linalg.norm(soles[1], axis=1).max()  # [m] the farthest corner from the frame
+    assert 2 * reach * np.sin(0.05) > 0.005  # its chord: more than the slip distance
+    v = judge(turned, Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("slips", log.time[ds[50]]), v
+    assert v.detail == f"left sole in double support slid {2 * reach * np.sin(0.05) * 1e3:.1f} mm"
+    assert judge(turned, Criteria(), contact=True).kind == "walks"
+
+
 def test_a_sole_that_tilts_in_double_support_tips_there_and_one_that_lands_tilted_scuffs(with_double_support):
     """Rolled 0.06 rad (past the 0.05 rad tilt) from the double support's 50th sample, the
     right sole, about to leave, tips there; the left sole rolled 0.03 rad (past the 0.02 rad
@@ -365,3 +387,26 @@ def test_a_sole_that_rises_off_the_floor_in_double_support_lifts_there(thesis, w
     T[ds[50]:ds[-1] + 1, 1, 2, 3] += 0.0055  # then 5.5 mm up off the floor: 2.5 mm above its touchdown [m]
     v = judge(replace(log, sole_placement=T), Criteria(), contact=True, soles=soles)
     assert (v.kind, v.time) == ("lifts", log.time[ds[50]]), v
+
+
+def test_a_sole_is_judged_from_its_real_touchdown_not_the_planned_one(thesis, with_double_support):
+    """A landing that comes 20 ms late (the left sole without a normal force for the double
+    support's first 20 samples, still moving 6 mm sideways in the air) is no slip; the same
+    sole moved 6 mm after its touchdown is. Tilted 30 mrad at that touchdown (flat at the
+    planned one) it landed tilted, there."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    soles = (thesis.support_polygon("right"), thesis.support_polygon("left"))
+    ds = np.flatnonzero(log.phase == "ds")
+    F = log.sole_force.copy()
+    F[ds[:20], 1] = 0.0  # [N] not yet on the floor
+    T = log.sole_placement.copy()
+    T[ds[:20], 1, 1, 3] += np.linspace(0.006, 0.0003, 20)  # [m] coming in sideways
+    late = replace(log, sole_force=F, sole_placement=T)
+    assert judge(late, Criteria(), contact=True, soles=soles).kind == "walks"
+    v = judge(moved(late, "left", np.arange(log.time.size) >= ds[40], (0.0, 0.006, 0.0)), Criteria(), contact=True,
+              soles=soles)
+    assert (v.kind, v.time) == ("slips", log.time[ds[40]]), v
+    v = judge(moved(late, "left", np.arange(log.time.size) == ds[20], roll=0.03), Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("scuffs", log.time[ds[20]]) and "left foot landed tilted 0.030 rad" in v.detail, v

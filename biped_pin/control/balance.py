@@ -73,8 +73,8 @@ last several steps, or to the walk's end): the QP lets each CoP to within
 :data:`~biped_pin.control.task_qp.RECOVERY_MARGIN` of its sole's sides and weighs the
 CoM task by :attr:`~biped_pin.control.task_qp.TaskWeights.com_recovery` (docs/control.md:
 without the recovery neither robot survives a 0.2 m/s push that way, which moves the DCM
-about 0.05 m, and each robot needs one of its parts; unpushed, the lateral error stays
-within 3 mm)."""
+about 0.05 m, and each of its parts is needed by at least one robot; unpushed, the lateral
+error stays within 3 mm)."""
 
 
 class BalancedWholeBody:

@@ -17,8 +17,9 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
   support: from its touchdown to its lift-off); the welded, constrained and ideal
   plants hold the soles flat by construction, so there the ZMP leaving the real
   support polygon is the tipping (the foot would rotate about that edge);
-- ``slips``: a standing sole slides more than ``Criteria.slip_distance`` from where
-  it stood at its touchdown (in double support too), or (a
+- ``slips``: a standing sole (its frame, or any corner of its polygon where given)
+  slides more than ``Criteria.slip_distance`` from where it stood at its touchdown (in
+  double support too), or (a
   plant that holds the soles) the friction ratio |F_t| / F_z it needs exceeds
   the floor's friction;
 - ``lifts``: the stance sole's normal force reaches zero (the ground would have to pull),
@@ -199,7 +200,7 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     ss = np.char.startswith(log.phase.astype(str), "ss-")
     stance_j = np.where(log.phase == "ss-left", 1, 0)
     if contact:
-        slide, tilt, rise = _standing_soles(log, soles)
+        slide, tilt, rise, touchdowns = _standing_soles(log, soles)
         tilted = tilt > criteria.tilt
         first("tips", np.any(tilted, axis=1), lambda k: _tip_detail(log, k, tilted[k], tilt[k]))
         slid = slide > criteria.slip_distance
@@ -220,17 +221,22 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
         first("lifts", np.any(risen, axis=1), lambda k: _rise_detail(log, k, risen[k], rise[k]))
     low = log.sole_placement[:, :, 2, 3].min(axis=1)
     first("scuffs", finite & (low < -criteria.floor_tolerance), lambda k: f"a sole {-low[k] * 1e3:.1f} mm below the floor")
-    # A foot lands where a single support starts on it, and (with double supports) where
-    # the double support after the other foot's single support starts: its touchdown.
+    # A foot lands where a single support starts on it, and at its touchdown: in a contact
+    # plant its first sample on the floor after a swing, in the others (the soles held where
+    # planned) where the double support after the other foot's single support starts.
     starts = np.flatnonzero(np.diff(log.step_index)) + 1
     landing = np.zeros(n, dtype=bool)
     land_j = stance_j.copy()
     for s in starts:
-        if not ss[s] and log.phase[s] == "ds" and ss[s - 1]:
+        if not contact and not ss[s] and log.phase[s] == "ds" and ss[s - 1]:
             land_j[s] = 0 if log.phase[s - 1] == "ss-left" else 1
     land_tilt = _tilt(log.sole_placement[np.arange(n), land_j, :3, :3])
     for s in starts:
-        landing[s] = bool((ss[s] or ss[s - 1]) and land_tilt[s] > criteria.landing_tilt)
+        landing[s] = bool((ss[s] or (not contact and ss[s - 1])) and land_tilt[s] > criteria.landing_tilt)
+    if contact:
+        for k, j in touchdowns:
+            if _tilt(log.sole_placement[k, j, :3, :3]) > criteria.landing_tilt and not landing[k]:
+                landing[k], land_j[k], land_tilt[k] = True, j, _tilt(log.sole_placement[k, j, :3, :3])
     first("scuffs", finite & landing,
           lambda k: f"{('right', 'left')[land_j[k]]} foot landed tilted {land_tilt[k]:.3f} rad")
     if failure is not None:  # the plant stopped at it: nothing after it was simulated
@@ -245,31 +251,48 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     return Verdict(kind, float(t[at]), detail)
 
 
-def _standing_soles(log, soles: tuple[Array, Array] | None) -> tuple[Array, Array, Array]:
-    """Each sole's slide from where its contact span began [m], its tilt [rad] and its
-    lowest corner's height above the lowest it stood since the span began [m] (zero
-    without the polygons ``soles``), (N, 2) each, right then left; zero where the sole swings.
+def _standing_soles(log, soles: tuple[Array, Array] | None) -> tuple[Array, Array, Array, list[tuple[int, int]]]:
+    """Each sole's slide from where it touched down (its frame's, or its farthest corner's
+    with the polygons ``soles``) [m], its tilt [rad] and its lowest
+    corner's height above the lowest it stood since then [m] (zero without the polygons
+    ``soles``), (N, 2) each, right then left, zero where the sole is not standing; and the
+    touchdowns after a swing, (sample, sole) each.
 
-    A sole stands from its first sample of a double support or of its own single support
-    to its last before it swings (or the log's end): from touchdown to lift-off. It must
-    not slide or tilt over the whole span, in double support as in single support.
+    A sole's contact span runs from its first sample of a double support or of its own
+    single support to its last before it swings (or the log's end); it stands from its
+    touchdown, the span's first sample with a normal force (a landing may come a few ticks
+    late: the sole is still in the air, not sliding), to the span's end. Over that it must
+    not slide, tilt or rise, in double support as in single support.
     """
     n = log.time.size
     slide, tilt, rise = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
+    touchdowns: list[tuple[int, int]] = []
     for j, leg in enumerate(("right", "left")):
         on = (log.phase == "ds") | (log.phase == f"ss-{leg}")
-        begins = on & ~np.concatenate(([False], on[:-1]))
-        anchor = np.flatnonzero(begins)[np.maximum(np.cumsum(begins) - 1, 0)] if begins.any() else np.zeros(n, int)
         T = log.sole_placement[:, j]
-        slide[:, j] = np.where(on, np.linalg.norm(T[:, :2, 3] - T[anchor, :2, 3], axis=1), 0.0)
-        tilt[:, j] = np.where(on, _tilt(T[:, :3, :3]), 0.0)
-        if soles is None:
-            continue
-        P = np.asarray(soles[j], dtype=float)
-        z = T[:, 2, 3] + (T[:, 2, :2] @ P.T).min(axis=1)  # the lowest corner's height [m]
-        for k0, k1 in zip(np.flatnonzero(begins), np.flatnonzero(on & ~np.concatenate((on[1:], [False]))) + 1):
-            rise[k0:k1, j] = z[k0:k1] - np.minimum.accumulate(z[k0:k1])  # each span, from its touchdown
-    return slide, tilt, rise
+        pressed = ~(log.sole_force[:, j, 2] <= 0.0)  # NaN (a plant that cannot split): taken as on the floor
+        z = T[:, 2, 3] + (T[:, 2, :2] @ np.asarray(soles[j], dtype=float).T).min(axis=1) if soles is not None \
+            else None  # the lowest corner's height [m]
+        begins = np.flatnonzero(on & ~np.concatenate(([False], on[:-1])))
+        ends = np.flatnonzero(on & ~np.concatenate((on[1:], [False]))) + 1
+        for k0, k1 in zip(begins, ends):
+            down = np.flatnonzero(pressed[k0:k1])
+            if down.size == 0:
+                continue  # never on the floor in its span: nothing stood
+            k0 += int(down[0])
+            span = slice(k0, k1)
+            slide[span, j] = np.linalg.norm(T[span, :2, 3] - T[k0, :2, 3], axis=1)
+            if soles is not None:  # a sole turning in place slides at its corners
+                P = np.asarray(soles[j], dtype=float)
+                corners = T[span, None, :2, 3] + np.einsum("nab,kb->nka", T[span, :2, :2], P)  # (n, K, 2) [m]
+                slide[span, j] = np.maximum(slide[span, j],
+                                            np.linalg.norm(corners - corners[:1], axis=2).max(axis=1))
+            tilt[span, j] = _tilt(T[span, :3, :3])
+            if z is not None:
+                rise[span, j] = z[span] - np.minimum.accumulate(z[span])
+        touchdowns += [(int(k0) + int(np.flatnonzero(pressed[k0:k1])[0]), j) for k0, k1 in zip(begins, ends)
+                       if k0 > 0 and pressed[k0:k1].any()]
+    return slide, tilt, rise, touchdowns
 
 
 def _which_sole(log, k: int, hit: NDArray[np.bool_], value: Array) -> tuple[int, str]:
