@@ -297,10 +297,11 @@ def test_the_recovery_is_what_survives_a_push_towards_the_stance_side_and_an_unp
 
 def test_a_push_in_the_last_double_support_that_slides_a_sole_ends_the_walk_there(talos):
     """-97.4 N (0.2 m/s) for 0.1 s at 7.6 s, in Talos's last double support, unloads the
-    left sole, and the floor lets it slide and turn (15.5 mm by the walk's end when the
-    double support was not judged). The walk slips at the first sample a corner of the sole
-    is more than 5 mm from where it stood at its touchdown, measured here from the logged
-    placements and the sole's rectangle, and ends there."""
+    left sole, which leaves the floor, turns and comes down 7.5 mm from where it stood (15.5 mm
+    by the walk's end when the double support was not judged). The walk slips at the first
+    sample the sole presses the floor with a corner more than 5 mm from where it stood at its
+    touchdown, measured here from the logged forces, placements and the sole's rectangle,
+    and ends there."""
     log = walk(talos, 8, controller="wbc", push=(7.6, 7.7, (0.0, -0.2 * talos.mass / 0.1, 0.0)))
     assert log.verdict == "slips" and log.verdict_detail.startswith("left sole in double support"), log.verdict_line()
     entered = np.flatnonzero((log.phase == "ss-right")[:-1] & (log.phase == "ds")[1:])[-1] + 1
@@ -310,7 +311,9 @@ def test_a_push_in_the_last_double_support_that_slides_a_sole_ends_the_walk_ther
     corners = np.array([[x, y] for x in (x0, x1) for y in (y0, y1)])  # [m] in the sole's frame
     at = T[:, None, :2, 3] + np.einsum("nab,kb->nka", T[:, :2, :2], corners)
     slid = np.linalg.norm(at - at[:1], axis=2).max(axis=1)
-    first = landed + int(np.argmax(slid > 0.005))
+    pressing = log.sole_force[landed:, 1, 2] > 0
+    first = landed + int(np.argmax(pressing & (slid > 0.005)))
+    assert not np.all(pressing)  # it was in the air in between
     assert slid.max() > 0.005 and log.time[first] == log.verdict_time == log.time[-1]
     assert 7.6 < log.verdict_time and np.all(log.phase[landed:] == "ds")
 

@@ -410,3 +410,51 @@ def test_a_sole_is_judged_from_its_real_touchdown_not_the_planned_one(thesis, wi
     assert (v.kind, v.time) == ("slips", log.time[ds[40]]), v
     v = judge(moved(late, "left", np.arange(log.time.size) == ds[20], roll=0.03), Criteria(), contact=True, soles=soles)
     assert (v.kind, v.time) == ("scuffs", log.time[ds[20]]) and "left foot landed tilted 0.030 rad" in v.detail, v
+
+
+def test_a_sole_in_the_air_is_not_judged_until_it_presses_again(thesis, with_double_support):
+    """The landed left sole leaves the floor at the double support's 50th sample for 30 ms
+    (no force, 0.5 mm up) and turns 0.1 rad there: no slip while it is in the air; pressing
+    again, turned, it slips at that sample. A bounce that lands 30 mrad tilted scuffs at
+    its second landing."""
+    from biped_pin.gait.verdict import judge
+
+    log = with_double_support
+    soles = (thesis.support_polygon("right"), thesis.support_polygon("left"))
+    ds = np.flatnonzero(log.phase == "ds")
+    air = np.arange(ds[50], ds[80])
+    F, T = log.sole_force.copy(), log.sole_placement.copy()
+    F[air, 1] = 0.0
+    T[air, 1, 2, 3] += 0.0005  # [m]
+    after = (np.arange(log.time.size) >= ds[50]) & (log.phase != "ss-right")
+    T[after, 1, :3, :3] = T[after, 1, :3, :3] @ pin.rpy.rpyToMatrix(0.0, 0.0, 0.1)
+    v = judge(replace(log, sole_force=F, sole_placement=T), Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("slips", log.time[ds[80]]), v
+    F, T = log.sole_force.copy(), log.sole_placement.copy()
+    F[air, 1] = 0.0
+    T[ds[80], 1, :3, :3] = T[ds[80], 1, :3, :3] @ pin.rpy.rpyToMatrix(0.03, 0.0, 0.0)
+    v = judge(replace(log, sole_force=F, sole_placement=T), Criteria(), contact=True, soles=soles)
+    assert (v.kind, v.time) == ("scuffs", log.time[ds[80]]) and "left foot landed tilted 0.030 rad" in v.detail, v
+
+
+def test_a_standing_sole_that_rolls_has_not_landed_and_a_late_landing_is_allowed_its_time(thesis):
+    """The thesis walk (no double support): its right sole, standing from the start, rolled
+    25 mrad from 0.2 s (within the tilt limit) has not landed tilted. The left sole landing
+    20 ms after its single support began (no force yet; the total carried) walks; 60 ms
+    late, past Criteria.late_landing (50 ms), it lifts at that allowance's end."""
+    from biped_pin.gait.verdict import judge
+
+    log = walk(thesis, 1, plant="contact-planar")
+    assert log.verdict == "walks", log.verdict_line()
+    soles = (thesis.support_polygon("right"), thesis.support_polygon("left"))
+    T = log.sole_placement.copy()
+    on = (log.time >= 0.2) & (log.phase == "ss-right")
+    T[on, 0, :3, :3] = T[on, 0, :3, :3] @ pin.rpy.rpyToMatrix(0.025, 0.0, 0.0)
+    assert judge(replace(log, sole_placement=T), Criteria(), contact=True, soles=soles).kind == "walks"
+    k = int(np.argmax(log.phase == "ss-left"))  # the left sole's single support begins
+    for late, kind in ((20, "walks"), (60, "lifts")):
+        F = log.sole_force.copy()
+        F[k:k + late, 1] = 0.0  # [N]
+        v = judge(replace(log, sole_force=F), Criteria(), contact=True, soles=soles)
+        assert v.kind == kind, (late, v)
+    assert v.time == pytest.approx(log.time[k] + 0.051) and v.detail == "left sole, normal force 0.0 N"

@@ -14,20 +14,23 @@ A walk ``walks``, or it fails first in one of these ways, at a time:
 - ``falls``: the torso point (the base for a floating robot) leaves its height band;
 - ``tips``: a sole rotates about one of its edges (toe, heel, inner, outer). A
   contact plant sees a standing sole tilt (the stance sole, or either in double
-  support: from its touchdown to its lift-off); the welded, constrained and ideal
-  plants hold the soles flat by construction, so there the ZMP leaving the real
-  support polygon is the tipping (the foot would rotate about that edge);
+  support, where it presses from its touchdown to its lift-off:
+  :mod:`biped_pin.gait.standing`); the welded, constrained and ideal plants hold the
+  soles flat by construction, so there the ZMP leaving the real support polygon is the
+  tipping (the foot would rotate about that edge);
 - ``slips``: a standing sole (its frame, or any corner of its polygon where given)
-  slides more than ``Criteria.slip_distance`` from where it stood at its touchdown (in
-  double support too), or (a
-  plant that holds the soles) the friction ratio |F_t| / F_z it needs exceeds
-  the floor's friction;
-- ``lifts``: the stance sole's normal force reaches zero (the ground would have to pull),
-  or (a contact plant, the soles' polygons given) a standing sole's lowest corner rises
-  more than ``Criteria.lift_height`` above the lowest it stood since its touchdown (in
-  double support too: the whole sole has left the floor; a tipping sole keeps its edge down);
+  presses more than ``Criteria.slip_distance`` from where it stood at its touchdown (in
+  double support too), or (a plant that holds the soles) the friction ratio
+  |F_t| / F_z it needs exceeds the floor's friction;
+- ``lifts``: the stance sole's normal force reaches zero (the ground would have to
+  pull; a stance sole still landing within ``Criteria.late_landing`` of its span's start
+  is not yet counted, the other sole may carry the robot), or (a contact plant, the
+  soles' polygons given) a standing sole's lowest corner rises more than
+  ``Criteria.lift_height`` above the lowest it stood since its touchdown (in double
+  support too: the whole sole has left the floor; a tipping sole keeps its edge down);
 - ``scuffs``: a sole passes below the floor by more than ``Criteria.floor_tolerance``,
-  or a foot lands tilted by more than ``Criteria.landing_tilt``.
+  or a foot lands tilted by more than ``Criteria.landing_tilt`` (in a contact plant,
+  each time it comes back onto the floor).
 
 The first failure in time is the verdict; at equal times the order above decides.
 Nothing after it counts: a robot that tips and then hits the floor hard ``tips``.
@@ -42,6 +45,7 @@ from numpy.typing import NDArray
 
 from biped_pin.checks import check_fields
 from biped_pin.errors import InvalidParameter
+from biped_pin.gait.standing import standing_soles, tilt_of
 from biped_pin.robot.support import to_sole_frame
 
 Array = NDArray[np.float64]
@@ -61,6 +65,8 @@ class Criteria:
         tilt: How far a standing sole may rotate off the floor before it tips [rad].
         lift_height: How far a standing sole's lowest corner may rise above the lowest it
             stood since its touchdown before the sole has left the floor [m].
+        late_landing: How long [s] into its contact span a stance sole may still be landing
+            (no normal force yet) before its single support counts it as lifted.
         floor_tolerance: How far a sole may pass below the floor [m].
         landing_tilt: How tilted a foothold may land [rad].
         tracking: The largest joint tracking error before the walk has diverged [rad].
@@ -78,6 +84,7 @@ class Criteria:
     slip_distance: float = 0.005
     tilt: float = 0.05
     lift_height: float = 0.005
+    late_landing: float = 0.05
     floor_tolerance: float = 0.001
     landing_tilt: float = 0.02
     tracking: float = 0.5
@@ -87,8 +94,9 @@ class Criteria:
     plane: str = "3d"
 
     def __post_init__(self) -> None:
-        check_fields(self, ("friction", "slip_distance", "tilt", "lift_height", "floor_tolerance", "landing_tilt",
-                            "tracking", "torso_band", "ground_force", "joint_speed"), "criteria", InvalidParameter)
+        check_fields(self, ("friction", "slip_distance", "tilt", "lift_height", "late_landing", "floor_tolerance",
+                            "landing_tilt", "tracking", "torso_band", "ground_force", "joint_speed"), "criteria",
+                     InvalidParameter)
         if self.plane not in ("3d", "sagittal"):
             raise InvalidParameter(f"criteria plane = {self.plane!r}, expected '3d' or 'sagittal'")
 
@@ -128,11 +136,6 @@ class Verdict:
         if self.kind == "walks":
             return "walks"
         return f"{self.kind} ({self.detail}) at t = {self.time:.3f} s"
-
-
-def _tilt(R: Array) -> Array:
-    """Angle between a sole's normal and the vertical [rad], (N,)."""
-    return np.arccos(np.clip(R[..., 2, 2], -1.0, 1.0))
 
 
 def friction_needed(phase: NDArray[np.str_], sole_force: Array, ground_force: Array) -> Array:
@@ -200,7 +203,8 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     ss = np.char.startswith(log.phase.astype(str), "ss-")
     stance_j = np.where(log.phase == "ss-left", 1, 0)
     if contact:
-        slide, tilt, rise, touchdowns = _standing_soles(log, soles)
+        stood = standing_soles(log, soles)
+        slide, tilt, rise = stood.slide, stood.tilt, stood.rise
         tilted = tilt > criteria.tilt
         first("tips", np.any(tilted, axis=1), lambda k: _tip_detail(log, k, tilted[k], tilt[k]))
         slid = slide > criteria.slip_distance
@@ -214,6 +218,10 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
         first("slips", finite & ~log.lifted & (mu > criteria.friction),
               lambda k: f"{_sole_name(log.phase[k])} needs friction {mu[k]:.2f} > {criteria.friction:g}")
     fz = np.where(ss, log.sole_force[np.arange(n), stance_j, 2], log.ground_force[:, 2])
+    if contact:  # a stance sole still landing, within the allowance: the other may carry the robot
+        i = np.arange(n)
+        late = ss & stood.waiting[i, stance_j] & (stood.since[i, stance_j] <= criteria.late_landing + 1e-9)  # [s]
+        fz = np.where(late, log.ground_force[:, 2], fz)
     first("lifts", finite & (log.lifted | (fz <= 0)), lambda k: f"{_sole_name(log.phase[k])}, normal force "
                                                                 f"{fz[k]:.1f} N")
     if contact and soles is not None:
@@ -221,22 +229,21 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
         first("lifts", np.any(risen, axis=1), lambda k: _rise_detail(log, k, risen[k], rise[k]))
     low = log.sole_placement[:, :, 2, 3].min(axis=1)
     first("scuffs", finite & (low < -criteria.floor_tolerance), lambda k: f"a sole {-low[k] * 1e3:.1f} mm below the floor")
-    # A foot lands where a single support starts on it, and at its touchdown: in a contact
-    # plant its first sample on the floor after a swing, in the others (the soles held where
-    # planned) where the double support after the other foot's single support starts.
-    starts = np.flatnonzero(np.diff(log.step_index)) + 1
+    # A foot lands at its touchdown: in a contact plant each time it comes back onto the floor
+    # after time in the air; in the others (the soles held where planned) where a single
+    # support starts on it and where the double support after the other's starts.
     landing = np.zeros(n, dtype=bool)
     land_j = stance_j.copy()
-    for s in starts:
-        if not contact and not ss[s] and log.phase[s] == "ds" and ss[s - 1]:
-            land_j[s] = 0 if log.phase[s - 1] == "ss-left" else 1
-    land_tilt = _tilt(log.sole_placement[np.arange(n), land_j, :3, :3])
-    for s in starts:
-        landing[s] = bool((ss[s] or (not contact and ss[s - 1])) and land_tilt[s] > criteria.landing_tilt)
     if contact:
-        for k, j in touchdowns:
-            if _tilt(log.sole_placement[k, j, :3, :3]) > criteria.landing_tilt and not landing[k]:
-                landing[k], land_j[k], land_tilt[k] = True, j, _tilt(log.sole_placement[k, j, :3, :3])
+        for k, j in stood.landings:
+            landing[k], land_j[k] = True, j
+    else:
+        for s in np.flatnonzero(np.diff(log.step_index)) + 1:
+            landing[s] = bool(ss[s] or ss[s - 1])
+            if not ss[s] and log.phase[s] == "ds" and ss[s - 1]:
+                land_j[s] = 0 if log.phase[s - 1] == "ss-left" else 1
+    land_tilt = tilt_of(log.sole_placement[np.arange(n), land_j, :3, :3])
+    landing &= land_tilt > criteria.landing_tilt
     first("scuffs", finite & landing,
           lambda k: f"{('right', 'left')[land_j[k]]} foot landed tilted {land_tilt[k]:.3f} rad")
     if failure is not None:  # the plant stopped at it: nothing after it was simulated
@@ -249,50 +256,6 @@ def judge(log, criteria: Criteria, contact: bool, *, weight: float | None = None
     if failure is not None and detail == failure[1]:
         return Verdict(kind, float(failure[0]), detail)
     return Verdict(kind, float(t[at]), detail)
-
-
-def _standing_soles(log, soles: tuple[Array, Array] | None) -> tuple[Array, Array, Array, list[tuple[int, int]]]:
-    """Each sole's slide from where it touched down (its frame's, or its farthest corner's
-    with the polygons ``soles``) [m], its tilt [rad] and its lowest
-    corner's height above the lowest it stood since then [m] (zero without the polygons
-    ``soles``), (N, 2) each, right then left, zero where the sole is not standing; and the
-    touchdowns after a swing, (sample, sole) each.
-
-    A sole's contact span runs from its first sample of a double support or of its own
-    single support to its last before it swings (or the log's end); it stands from its
-    touchdown, the span's first sample with a normal force (a landing may come a few ticks
-    late: the sole is still in the air, not sliding), to the span's end. Over that it must
-    not slide, tilt or rise, in double support as in single support.
-    """
-    n = log.time.size
-    slide, tilt, rise = np.zeros((n, 2)), np.zeros((n, 2)), np.zeros((n, 2))
-    touchdowns: list[tuple[int, int]] = []
-    for j, leg in enumerate(("right", "left")):
-        on = (log.phase == "ds") | (log.phase == f"ss-{leg}")
-        T = log.sole_placement[:, j]
-        pressed = ~(log.sole_force[:, j, 2] <= 0.0)  # NaN (a plant that cannot split): taken as on the floor
-        z = T[:, 2, 3] + (T[:, 2, :2] @ np.asarray(soles[j], dtype=float).T).min(axis=1) if soles is not None \
-            else None  # the lowest corner's height [m]
-        begins = np.flatnonzero(on & ~np.concatenate(([False], on[:-1])))
-        ends = np.flatnonzero(on & ~np.concatenate((on[1:], [False]))) + 1
-        for k0, k1 in zip(begins, ends):
-            down = np.flatnonzero(pressed[k0:k1])
-            if down.size == 0:
-                continue  # never on the floor in its span: nothing stood
-            k0 += int(down[0])
-            span = slice(k0, k1)
-            slide[span, j] = np.linalg.norm(T[span, :2, 3] - T[k0, :2, 3], axis=1)
-            if soles is not None:  # a sole turning in place slides at its corners
-                P = np.asarray(soles[j], dtype=float)
-                corners = T[span, None, :2, 3] + np.einsum("nab,kb->nka", T[span, :2, :2], P)  # (n, K, 2) [m]
-                slide[span, j] = np.maximum(slide[span, j],
-                                            np.linalg.norm(corners - corners[:1], axis=2).max(axis=1))
-            tilt[span, j] = _tilt(T[span, :3, :3])
-            if z is not None:
-                rise[span, j] = z[span] - np.minimum.accumulate(z[span])
-        touchdowns += [(int(k0) + int(np.flatnonzero(pressed[k0:k1])[0]), j) for k0, k1 in zip(begins, ends)
-                       if k0 > 0 and pressed[k0:k1].any()]
-    return slide, tilt, rise, touchdowns
 
 
 def _which_sole(log, k: int, hit: NDArray[np.bool_], value: Array) -> tuple[int, str]:
