@@ -74,11 +74,13 @@ def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks
 def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_where_a_sole_carries_a_third_of_the_weight(
         walks, name):
     """The same check on each sole of a double support that carries 30 % of the weight or
-    more. Below that the floor, not the QP, decides where a sole presses: a leaving or
-    landing sole at 10-30 % of the weight has its CoP past 0.9 of the margin, on an edge, at
-    some ticks (measured 2026-12-24: Talos 100 of 777 such samples, G1 12 of 630;
-    docs/control.md), while it stays flat on the floor (the verdict's tilt and slip checks
-    hold)."""
+    more. Below that a leaving or landing sole at 10-30 % of the weight has its CoP past 0.9
+    of the margin, on an edge, at some ticks (measured 2026-12-24: Talos 100 of 777 such
+    samples, G1 12 of 630), while it stays flat on the floor (the verdict's tilt and slip
+    checks hold). docs/control.md says what they are: at a lift-off two corners' contacts
+    drop for single 250 us substeps (averaged over the 1 ms control period 1 of Talos's 40
+    remains), at a late touchdown the sole lands on an edge and rocks flat (42 of 60 remain
+    averaged)."""
     log, b = walks[name], load_robot(name)
     ds = log.phase == "ds"
     for j, side in enumerate(("right", "left")):
