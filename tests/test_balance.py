@@ -74,13 +74,12 @@ def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks
 def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_where_a_sole_carries_a_third_of_the_weight(
         walks, name):
     """The same check on each sole of a double support that carries 30 % of the weight or
-    more. Below that a leaving or landing sole at 10-30 % of the weight has its CoP past 0.9
-    of the margin, on an edge, at some ticks (measured 2026-12-24: Talos 100 of 777 such
-    samples, G1 12 of 630), while it stays flat on the floor (the verdict's tilt and slip
-    checks hold). docs/control.md says what they are: at a lift-off two corners' contacts
-    drop for single 250 us substeps (averaged over the 1 ms control period 1 of Talos's 40
-    remains), at a late touchdown the sole lands on an edge and rocks flat (42 of 60 remain
-    averaged)."""
+    more, on the instantaneous samples (MuJoCo's contacts at one of the period's four
+    steps). Below that a leaving or landing sole at 10-30 % of the weight has its CoP past
+    0.9 of the margin at some samples (measured 2026-12-24: Talos 42 of 727, G1 none of
+    562), while it stays flat on the floor (the verdict's tilt and slip checks hold): single
+    MuJoCo steps drop two corners' contacts of a sole pressing the floor by micrometres
+    (docs/control.md). Over each control period, the next test."""
     log, b = walks[name], load_robot(name)
     ds = log.phase == "ds"
     for j, side in enumerate(("right", "left")):
@@ -91,6 +90,75 @@ def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_where_a_sole_
         f = f[on]
         assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
         cop = np.einsum("nji,nj->ni", R[on], log.sole_cop[ds, j][on] - p[on])
+        x0, x1, y0, y1 = rectangle(b, side)
+        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
+        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+
+
+def test_the_plan_lands_every_sole_on_the_floor_though_the_standing_posture_holds_one_above_it(talos):
+    """Talos's standing posture q0 holds the left sole 0.29 mm above the right (its joint
+    angles); the plan's footholds are all at the lower sole's height, so at every sample of
+    every double support both soles of the plan's reference are on the floor (forward
+    kinematics of the plan's joints; 1e-6 m is the plan's IK tolerance)."""
+    from biped_pin.gait.engine import plan
+
+    m, d = talos.model, talos.model.createData()
+    pin.framesForwardKinematics(m, d, talos.q0)
+    up = [d.oMf[m.getFrameId(talos.sole_frame(s))].translation[2] for s in ("right", "left")]
+    assert up[1] - up[0] > 2.5e-4  # the premise: q0's left sole is higher
+    phases, _ = plan(talos, 4)
+    heights = []
+    for ph in phases:
+        if ph.phase != "ds":
+            continue
+        for q in ph.reference.q:
+            pin.framesForwardKinematics(m, d, q)
+            heights.append([d.oMf[m.getFrameId(talos.sole_frame(s))].translation[2] for s in ("right", "left")])
+    heights = np.array(heights)
+    assert len(heights) > 100 and np.max(np.abs(heights - min(up))) < 1e-6
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_the_period_wrench_is_the_floor_s_impulse_over_each_control_period(walks, name):
+    """Newton over the whole walk: the soles' forces over each control period, times the
+    period, plus gravity's impulse, equal the change of the robot's linear momentum m v_CoM
+    from the first sample to the last (Pinocchio's CoM velocity of the logged states)."""
+    log, b = walks[name], load_robot(name)
+    dt = float(np.median(np.diff(log.time)))
+    g = b.model.gravity.linear
+    d = b.model.createData()
+
+    def com_velocity(k: int):
+        pin.centerOfMass(b.model, d, log.q[k], log.qd[k])
+        return d.vcom[0].copy()  # [m/s]
+
+    v0, v1 = com_velocity(0), com_velocity(-1)
+    impulse = log.period_sole_force[:-1].sum(axis=(0, 1)) * dt + b.mass * g * (log.time[-1] - log.time[0])
+    change = b.mass * (v1 - v0)
+    weight_s = b.mass * np.linalg.norm(g) * (log.time[-1] - log.time[0])  # [N s], the scale
+    assert np.all(np.abs(impulse - change) < 2e-5 * weight_s)
+
+
+@pytest.mark.parametrize("name", ["talos_legs", "g1"])
+def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_over_every_control_period(walks, name):
+    """The issue's "at every tick", on each sole of every double support that carries 15 %
+    of the weight or more over the control period: the floor's wrench over the period for
+    which the QP's torques are held (the log's period force and CoP) is inside the QP's
+    pyramid and its CoP 0.9 of the QP's margin inside the sole. docs/control.md: the
+    instantaneous samples are not (single MuJoCo steps drop two corners of a leaving sole),
+    and from 10 to 15 % of the weight Talos's leaving sole's CoP jitters by up to 50 mm
+    about the QP's over the period (7 such periods past 0.9 of the margin)."""
+    log, b = walks[name], load_robot(name)
+    ds = log.phase == "ds"
+    for j, side in enumerate(("right", "left")):
+        R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
+        f = np.einsum("nji,nj->ni", R, log.period_sole_force[ds, j])  # in the sole's frame
+        on = f[:, 2] >= 0.15 * b.mass * 9.81
+        assert on.sum() > 1200
+        cop = np.einsum("nji,nj->ni", R[on], log.period_sole_cop[ds, j][on] - p[on])
+        f = f[on]
+        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
         x0, x1, y0, y1 = rectangle(b, side)
         mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
         assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
@@ -469,7 +537,7 @@ def test_wbc_refuses_the_stop_and_go_planner_and_double_supports_of_zero_where_t
 
 def test_each_footstep_can_set_its_own_single_and_double_support():
     """Per-step timing: the second footstep swings in 0.8 s and its double support lasts
-    0.3 s, the others keep G1's wbc gait (0.5 s, 0.1 s); the plan's phases have those
+    0.3 s, the others keep G1's wbc gait (0.5 s, 0.1 s; its last double support 0.6 s); the plan's phases have those
     durations and the walk on MuJoCo's floor goes on; a timing that is not a whole number
     of 0.01 s plan steps, or not > 0, is refused before any work."""
     import pinocchio as pin
@@ -487,7 +555,7 @@ def test_each_footstep_can_set_its_own_single_and_double_support():
     phases, _ = plan(b, 3, g, planner="mpc", footsteps=steps)
     spans = [round(float(p.reference.time[-1] - p.reference.time[0]) + 0.01, 6) for p in phases]
     assert [p.phase[:2] for p in phases] == ["ds", "ss", "ds", "ss", "ds", "ss", "ds", "ss", "ds"]
-    assert spans == pytest.approx([0.5, 0.5, 0.1, 0.8, 0.3, 0.5, 0.1, 0.5, 0.5])
+    assert spans == pytest.approx([0.5, 0.5, 0.1, 0.8, 0.3, 0.5, 0.1, 0.5, g.last_ds])
     log = walk(b, 3, g, controller="wbc", footsteps=steps)
     assert log.verdict == "walks", log.verdict_line()
     assert log.time[-1] == pytest.approx(sum(spans), abs=0.02)
@@ -520,10 +588,11 @@ def test_a_floating_robot_s_default_law_is_the_balanced_one_on_the_floor_and_ct_
 
 
 def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_down(talos):
-    """The plan lands the left sole while it is still 1 mm up: the QP keeps it a swing sole
-    sent down, until LATE_LIMIT into the double support. Then on the floor its normal force is
-    bounded by the ramp from zero; at the end of a double support the leaving sole's is bounded
-    by the ramp to zero (the QP's wrenches)."""
+    """The plan lands the left sole while it is still 1 mm up (or 0.02 mm: no corner of it
+    touches): the QP keeps it a swing sole sent down, until LATE_LIMIT into the double
+    support. Then on the floor its normal force is bounded by the ramp from zero; at the end
+    of a double support the leaving sole's is bounded by the ramp to zero (the QP's
+    wrenches)."""
     import pinocchio as pin
 
     from biped_pin.control.balance import FORCE_RAMP, LANDING_SPEED, LATE_LIMIT, TOUCH_HEIGHT, BalancedWholeBody
@@ -549,6 +618,11 @@ def test_a_landed_sole_above_the_floor_is_sent_down_and_its_force_ramps_up_and_d
     law.clock = (1.1, 1.1, 1.3)
     law.torque(up, zero, *hold, ("right", "left"))
     assert law.last.sides == ("right",) and 1e-3 > TOUCH_HEIGHT and LANDING_SPEED > 0
+    near = q0.copy()
+    near[2] += 2e-5  # 0.02 mm up, flat: no corner touches yet (its frame within 0.05 mm was taken as touching)
+    law.clock = (1.1 + LATE_LIMIT / 2, 1.1, 1.3)
+    law.torque(near, zero, *hold, ("right", "left"))
+    assert law.last.sides == ("right",) and TOUCH_HEIGHT < 2e-5
     law.clock = (1.1 + LATE_LIMIT, 1.1, 1.3)
     law.torque(up, zero, *hold, ("right", "left"))  # still up, but it has waited long enough: taken as touching
     assert law.last.sides == ("right", "left") and abs(fz("left")) <= 1e-6 * weight

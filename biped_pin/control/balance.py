@@ -21,8 +21,8 @@ momentum, base and posture tasks; the swing sole may land inward up to a clearan
 the stance sole at all times), until a single support starts without the error.
 
 Contact transitions (measured on Talos's double supports, docs/control.md): a sole the
-plan has landed but that is still above the floor (:data:`TOUCH_HEIGHT`) stays a swing
-sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most
+plan has landed but whose lowest corner is still above the floor (:data:`TOUCH_HEIGHT`)
+stays a swing sole, sent down at :data:`LANDING_SPEED`, until it touches (for at most
 :data:`LATE_LIMIT`); a sole that has just touched, and the sole that leaves at the end of
 a double support, carry a normal force the QP bounds by a ramp over :data:`FORCE_RAMP`
 (from zero after touchdown, to zero at lift-off), so that no sole is asked for a load the
@@ -53,12 +53,15 @@ Array = NDArray[np.float64]
 LANDING_FREEZE = 0.8
 """The landing is recomputed until this fraction of the single support, then held (a
 target that still moves as the sole lands would land it moving)."""
-TOUCH_HEIGHT = 5e-5
-"""A sole whose frame is this far above the floor [m] is not on it (MuJoCo's floor yields
-about 0.03 mm under Talos's whole weight; a landing sole was measured 0.3 mm up at the
-planned touchdown)."""
-LANDING_SPEED = 0.01
-"""The speed [m/s] at which a sole planned on the floor but still above it is sent down."""
+TOUCH_HEIGHT = 0.0
+"""A sole whose lowest corner is higher than this above the floor [m] is not on it: the
+QP gives no wrench to a sole in the air (counted on the floor from its frame within
+0.05 mm of it, a landing sole was given one with its CoP at a corner of its rectangle,
+turned 0.1-0.3 mrad in the air and landed on an edge; docs/control.md)."""
+LANDING_SPEED = 0.005
+"""The speed [m/s] at which a sole planned on the floor but still above it is sent down
+(at 0.01 m/s a landing sole bounced 0.015 mm off MuJoCo's floor and rocked on its edges;
+docs/control.md)."""
 LATE_LIMIT = 0.04
 """How long [s] into its double support a landed sole still above the floor is sent down;
 after that it is taken as on the floor (waiting on, Talos lost a push of 130 N it survives
@@ -118,6 +121,7 @@ class BalancedWholeBody:
         self._landing: tuple[str, Array] | None = None  # the swing sole and its last adjustment [m]
         self._touched = {"right": -np.inf, "left": -np.inf}  # when each sole on the floor touched it [s]
         self.weight = self.qp.mass * g  # [N]
+        self.corners = {s: np.asarray(biped.support_polygon(s), dtype=float) for s in ("right", "left")}  # [m]
 
     @property
     def failures(self) -> int:
@@ -201,7 +205,7 @@ class BalancedWholeBody:
                 fid = self.qp.fid[side]
                 pin.updateFramePlacement(self.model, self.data, fid)
                 waited = np.inf if now is None else now - self.clock[1]  # type: ignore[index]  # no clock: no wait
-                if self.data.oMf[fid].translation[2] > TOUCH_HEIGHT and waited < LATE_LIMIT:
+                if self._lowest(side) > TOUCH_HEIGHT and waited < LATE_LIMIT:
                     late.append(side)
                     continue
                 self._touched[side] = -np.inf if now is None else now
@@ -214,6 +218,14 @@ class BalancedWholeBody:
                 fmax[self.lifting] = min(fmax.get(self.lifting, np.inf),
                                          self.weight * max(remaining, 0.0) / FORCE_RAMP)
         return on, late, fmax
+
+    def _lowest(self, side: str) -> float:
+        """The height above the floor [m] of sole ``side``'s lowest corner (``self.data``
+        holds its frame's placement).
+        """
+        M = self.data.oMf[self.qp.fid[side]]
+        R, z = M.rotation, float(M.translation[2])
+        return min(z + R[2, 0] * x + R[2, 1] * y for x, y in self.corners[side])
 
 
 __all__ = ["FORCE_RAMP", "LANDING_FREEZE", "LANDING_SPEED", "LATE_LIMIT", "RECOVERY_ERROR", "TOUCH_HEIGHT",

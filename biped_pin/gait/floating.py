@@ -85,6 +85,12 @@ def plan_floating(b, machine: StepStateMachine, gait: WalkGait, dt: float, pendu
     m, d = b.robot.model, b.robot.data
     pin.framesForwardKinematics(m, d, b.q0)
     sole = {leg: d.oMf[m.getFrameId(b.sole_frame(leg))].copy() for leg in ("right", "left")}
+    # Every foothold on the floor, the lower sole's height: a robot's standing posture may hold
+    # one sole above the other (Talos's q0: the left 0.29 mm up), and a plan that kept it there
+    # would land that sole above the floor at every step, late (docs/control.md).
+    floor = min(float(sole[leg].translation[2]) for leg in sole)
+    for leg in sole:
+        sole[leg].translation[2] = floor
     base_frame = m.frames[2].name if m.frames[1].name == "root_joint" else m.frames[1].name
     h = com_height(b) - gait.com_drop
     k, ell = state_feedback_gains(pendulum, poles), observer_gains(pendulum, observer_poles)

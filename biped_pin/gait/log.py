@@ -18,8 +18,10 @@ Array = NDArray[np.float64]
 _TEXT = ("robot", "controller", "plant", "verdict", "verdict_detail")
 PER_WALK = (*_TEXT, "landmark_names", "transitions", "verdict_time")
 SIGNALS = ("time", "q", "qd", "qdd", "q_ref", "tau", "voltage", "current", "zmp", "com", "landmarks",
-           "sole_placement", "base_placement", "ground_force", "sole_force")
+           "sole_placement", "base_placement", "ground_force", "sole_force", "period_sole_force", "period_sole_cop")
 """The logged signals, float arrays with one row per sample."""
+LATER = ("period_sole_force", "period_sole_cop")
+"""Signals a log saved before them lacks (it loads with NaN there)."""
 """The log's fields that are not one row per sample."""
 
 
@@ -58,6 +60,11 @@ class WalkLog:
         sole_cop: Each sole's own centre of pressure on the floor, right then left,
             world [m], (N, 2, 3): in double support, where each foot presses; NaN
             where that sole does not press or the plant cannot split the wrench.
+        period_sole_force, period_sole_cop: The same over the control period that starts
+            at the sample (the mean of the simulator's steps in it, the CoP of their summed
+            normal forces: what the floor gave back for the torques held over the period),
+            (N, 2, 3); NaN where the plant does not step within a period (every plant but
+            the floating robots' ``contact-3d``).
         zmp: The ZMP on the floor, world [m], (N, 3).
         zmp_margin: Signed distance of the ZMP inside the real support polygon
             (the stance sole's, or the hull of both in double support) [m], (N,).
@@ -100,6 +107,8 @@ class WalkLog:
     ground_force: Array
     sole_force: Array
     sole_cop: Array
+    period_sole_force: Array
+    period_sole_cop: Array
     zmp: Array
     zmp_margin: Array
     sagittal_margin: Array
@@ -244,7 +253,9 @@ class WalkLog:
                 if fh.read(4) != b"PK\x03\x04":
                     raise InvalidInput(f"{path}: not a walk log (not a .npz archive)")
             with np.load(path, allow_pickle=False) as z:
-                kw = {f.name: z[f.name] for f in fields(cls)}
+                kw = {f.name: z[f.name] for f in fields(cls) if f.name in z.files or f.name not in LATER}
+            for k in LATER:
+                kw.setdefault(k, np.full((np.shape(kw["time"])[0], 2, 3), np.nan))
             for k in SIGNALS:  # whole numbers are numbers: the walk's signals are floats
                 if kw[k].dtype.kind in "iu":
                     kw[k] = kw[k].astype(np.float64)

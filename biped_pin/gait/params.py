@@ -80,13 +80,15 @@ saturated start of the plan puts the ZMP 22 mm (Talos) and 38 mm (G1) past the h
 
 BALANCED_GAITS: dict[str, WalkGait] = {
     "talos_legs": WalkGait(duration=0.6, stride=0.5, ds_duration=0.2, first_ds=0.5, last_ds=0.5, cog_bound=0.5),
-    "g1": WalkGait(duration=0.5, stride=0.4, ds_duration=0.1, first_ds=0.5, last_ds=0.5, cog_bound=0.5),
+    "g1": WalkGait(duration=0.5, stride=0.4, ds_duration=0.1, first_ds=0.5, last_ds=0.6, cog_bound=0.5),
 }
 """Each registry robot's gait under the whole-body controller (``controller="wbc"``):
 continuous walking at a real robot's pace. Talos's legs: 0.25 m steps every 0.8 s
 (0.6 s single, 0.2 s double support), 0.3125 m/s between the ends; G1: 0.2 m steps
 every 0.6 s (0.5 s and 0.1 s), 0.333 m/s (docs/gait.md: what each robot reaches,
-measured). The first and last double supports are 0.5 s."""
+measured). The first double supports are 0.5 s, the last 0.5 s (Talos) and 0.6 s (G1:
+in 0.5 s the plan stops the CoM by moving the weight onto the last sole, the other left
+with 8 % of it and its CoP at a corner of the QP's rectangle; docs/control.md)."""
 
 
 def steps_for_distance(distance: float, gait: WalkGait) -> tuple[int, float]:

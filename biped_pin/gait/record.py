@@ -151,12 +151,15 @@ def build_log(biped, phases: Sequence[PlannedPhase], run: PlantRun, controller: 
         cog_base[sel] = np.column_stack([np.interp(t, ph.reference.time, ph.cog_ref[:, j]) for j in range(3)])
     cog_ref = world_points(cog_base, run.base_placement, run.mirrored)
     zm, sm, lm = support_margins(biped, phase, run.zmp, soles, run.lifted, run.sole_force)
+    unknown = np.full((run.time.size, 2, 3), np.nan)  # a plant that does not step within a period
     provisional = WalkLog(
         robot=biped.name, controller=controller, plant=plant, time=run.time, q=run.q, qd=run.qd, qdd=run.qdd,
         q_ref=run.q_ref,
         tau=run.tau, voltage=run.voltage, current=run.current, phase=phase, state=state,
         step_index=idx.astype(np.int64), base_placement=run.base_placement, mirrored=run.mirrored,
         sole_placement=soles, ground_force=run.ground_force, sole_force=run.sole_force, sole_cop=run.sole_cop, zmp=run.zmp,
+        period_sole_force=unknown if run.period_sole_force is None else run.period_sole_force,
+        period_sole_cop=unknown if run.period_sole_cop is None else run.period_sole_cop,
         zmp_margin=zm, sagittal_margin=sm,
         lateral_margin=lm, lifted=run.lifted, com=com, cog_ref=cog_ref, landmark_names=np.array(names),
         landmarks=lms, transitions=np.array(transitions, dtype=float).reshape(-1, 3),

@@ -223,6 +223,7 @@ class FloatingContactPlant:
         A = np.empty((n, pm.nv))
         tau, step = np.empty((n, pm.nv - 6)), np.empty(n, dtype=np.int64)
         sole_f, sole_cop, zmp = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan), np.zeros((n, 3))
+        period_f, period_cop = np.zeros((n, 2, 3)), np.full((n, 2, 3), np.nan)  # over each control period
         hold = (plan.q[0], zero, zero)
         mujoco.mj_forward(model, data)
         q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
@@ -234,7 +235,7 @@ class FloatingContactPlant:
             k, failure, out = self._compiled(pm, model, data, law, times, plan, which, phases, phase_end, sides,
                                              lifting, smap, feet, base, dt, progress, watch)
             if failure is None or k > 0:
-                Q, V, A, Qr, tau, step, sole_f, sole_cop, zmp = out
+                Q, V, A, Qr, tau, step, sole_f, sole_cop, zmp, period_f, period_cop = out
         else:
             failure = self._stand(model, data, smap, law, hold, effort, watch, feet, base, dt)
             k = -1 if failure is not None else 0
@@ -257,8 +258,8 @@ class FloatingContactPlant:
                 if not isinstance(law, ContactConsistentCT):  # wbc: for the step adjuster and the force ramps
                     law.clock = (t, phases[which[i]].start, phase_end[which[i]])  # now, the phase's start, end [s]
                     law.lifting = lifting[which[i]]
-                tau[j], bad = self._control(model, data, smap, law, ref, sides[which[i]], Q[j], V[j], effort, watch,
-                                             self.substeps)
+                tau[j], bad, (period_f[j], period_cop[j]) = self._control(
+                    model, data, smap, law, ref, sides[which[i]], Q[j], V[j], effort, watch, self.substeps, feet)
                 A[j] = smap.acceleration_to_pin(data.qacc, data.qvel, data.xmat[base].reshape(3, 3))
                 if bad is not None:  # the run ends at MuJoCo's first warning
                     A[j] = np.nan
@@ -271,6 +272,7 @@ class FloatingContactPlant:
         return PlantRun(time=times[:k], step_index=step[:k], q=Q[:k], qd=V[:k], qdd=A[:k], q_ref=Qr[:k], tau=tau[:k],
                         voltage=nan, current=nan.copy(), ground_force=ground, sole_force=sole_f[:k],
                         sole_cop=sole_cop[:k], zmp=zmp[:k], lifted=ground[:, 2] <= 0.0,
+                        period_sole_force=period_f[:k], period_sole_cop=period_cop[:k],
                         base_placement=np.repeat(np.eye(4)[None], k, axis=0), mirrored=np.zeros(k, dtype=bool),
                         failure=failure)
 
@@ -315,7 +317,8 @@ class FloatingContactPlant:
         weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
         for s in range(int(round(self.settle / dt))):
             q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
-            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch, self.substeps)[1]
+            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch, self.substeps,
+                                 feet)[1]
             if bad is not None:
                 return -self.settle + s * dt + bad[0] * dt / self.substeps, f"while standing before the walk: {bad[1]}"
             trouble = standing_trouble(sole_wrenches(model, data, feet)[0], (0, 1), weight)
@@ -325,21 +328,27 @@ class FloatingContactPlant:
 
     @staticmethod
     def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array, effort: Array,
-                 watch: Watch, substeps: int) -> tuple[Array, tuple[int, str] | None]:
+                 watch: Watch, substeps: int, feet) -> tuple[Array, tuple[int, str] | None, tuple[Array, Array]]:
         """One control period: the law at the current state, saturated at the joints' effort
-        limits [N m], then ``substeps`` MuJoCo steps. Returns the torque applied and, at the
-        first MuJoCo warning, (substeps done, what it warned).
+        limits [N m], then ``substeps`` MuJoCo steps. Returns the torque applied, at the first
+        MuJoCo warning (substeps done, what it warned), and the soles' wrenches over the
+        period (:class:`~biped_pin.sim.contact_forces.PeriodWrench`).
         """
         import mujoco
+
+        from biped_pin.sim.contact_forces import PeriodWrench, sole_wrenches
 
         tau = np.clip(law.torque(q, v, *ref, sides), -effort, effort)
         data.ctrl[smap.act] = tau
         counted = data.warning.number
+        period = PeriodWrench()
         for j in range(substeps):
             mujoco.mj_step(model, data)
+            F, cop, _ = sole_wrenches(model, data, feet)
+            period.add(F, cop)
             if counted.any() or not np.isfinite(data.qacc).all():
-                return tau, (j + 1, watch.check(data) or "a non-finite acceleration")
-        return tau, None
+                return tau, (j + 1, watch.check(data) or "a non-finite acceleration"), period.mean()
+        return tau, None, period.mean()
 
 
 __all__ = ["MAX_SETTLE", "SUBSTEPS", "FloatingContactPlant", "StateMap"]

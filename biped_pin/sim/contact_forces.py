@@ -45,4 +45,37 @@ def sole_wrenches(model, data, feet: Sequence[set[int]]) -> tuple[Array, Array, 
     return F, cop, zmp
 
 
-__all__ = ["sole_wrenches"]
+class PeriodWrench:
+    """The soles' wrenches over one control period: :meth:`add` each MuJoCo step's force and
+    CoP (:func:`sole_wrenches` of the state it steps from), then :meth:`mean`: each sole's
+    mean force [N] (2, 3) and the CoP of its summed normal forces [m] (2, 3), the point
+    about which the period's impulse has no horizontal moment (NaN where the sole pressed
+    at no step). The QP's torques are held over the period; this is what the floor gave
+    back over it.
+    """
+
+    def __init__(self) -> None:
+        self.F, self.fzc, self.fz, self.n = np.zeros((2, 3)), np.zeros((2, 2)), np.zeros(2), 0
+
+    def add(self, F: Array, cop: Array) -> None:
+        """One step's forces (2, 3) [N] and CoPs (2, 3) [m]."""
+        self.F += F
+        for j in range(2):
+            f = F[j, 2]
+            if f > 0:
+                self.fz[j] += f
+                self.fzc[j, 0] += f * cop[j, 0]
+                self.fzc[j, 1] += f * cop[j, 1]
+        self.n += 1
+
+    def mean(self) -> tuple[Array, Array]:
+        """(mean force (2, 3) [N], CoP (2, 3) [m])."""
+        F = self.F / self.n if self.n > 0 else np.zeros((2, 3))
+        cop = np.full((2, 3), np.nan)
+        for j in range(2):
+            if self.fz[j] > 0:
+                cop[j] = [self.fzc[j, 0] / self.fz[j], self.fzc[j, 1] / self.fz[j], 0.0]
+        return F, cop
+
+
+__all__ = ["PeriodWrench", "sole_wrenches"]

@@ -101,7 +101,8 @@ def law_parameters(law) -> dict:
              room=f(adj.room if adj else np.zeros(2)), reach=f(adj.reach if adj else np.zeros(2)),
              inward=float(adj.inward) if adj else 0.0, touch_height=balance.TOUCH_HEIGHT,
              landing_speed=balance.LANDING_SPEED, late_limit=balance.LATE_LIMIT, force_ramp=balance.FORCE_RAMP,
-             landing_freeze=balance.LANDING_FREEZE, recovery_error=balance.RECOVERY_ERROR)
+             landing_freeze=balance.LANDING_FREEZE, recovery_error=balance.RECOVERY_ERROR,
+             corners_right=f(law.corners["right"]), corners_left=f(law.corners["left"]))
     for name, sides in (("right", ("right",)), ("left", ("left",)), ("both", ("right", "left"))):
         for tail, recovering in (("", False), ("_recovery", True)):
             G, h = qp.sole_rows(sides, recovering)
@@ -117,7 +118,7 @@ def run(pin_model, model, data, law, times: Array, plan, which: Array, starts: A
     standing trouble, 3 a MuJoCo warning in the walk), the tick it happened at, the MuJoCo
     steps done in it, the soles' forces at standing trouble (2, 3) [N], the QP's ticks
     without its torque bounds, then the log: q, v, a, q_ref, tau, step, sole force, sole CoP,
-    ZMP).
+    ZMP, and the soles' force and CoP over each control period).
     """
     f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
     i32 = lambda a: np.ascontiguousarray(a, dtype=np.int32)  # noqa: E731

@@ -82,6 +82,10 @@ class PlantRun:
         mirrored: the model is the world's mirror image in y (N,).
         failure: (time [s], what) of a blow-up the plant itself saw (MuJoCo's warnings),
             after which it stopped; None when it saw none. The verdict is ``diverged`` then.
+        period_sole_force, period_sole_cop: each sole's force [N] and CoP [m] (N, 2, 3),
+            world, over the control period that starts at each sample (the mean of the
+            simulator's steps in it: :class:`~biped_pin.sim.contact_forces.PeriodWrench`);
+            None where the plant does not step within a period (the log holds NaN).
     """
 
     time: Array
@@ -101,6 +105,8 @@ class PlantRun:
     base_placement: Array
     mirrored: NDArray[np.bool_]
     failure: tuple[float, str] | None = None
+    period_sole_force: Array | None = None
+    period_sole_cop: Array | None = None
 
 
 class Plant(Protocol):

@@ -77,6 +77,7 @@ biped_pin::WbcParams params(const nb::dict &d) {
   p.touch_height = num(d, "touch_height"), p.landing_speed = num(d, "landing_speed");
   p.late_limit = num(d, "late_limit"), p.force_ramp = num(d, "force_ramp"), p.landing_freeze = num(d, "landing_freeze");
   p.recovery_error = num(d, "recovery_error");
+  p.corners[0] = mat(d, "corners_right"), p.corners[1] = mat(d, "corners_left");
   return p;
 }
 
@@ -110,9 +111,10 @@ struct StateMap {
 
 // The Python loop's _control: the torque applied, then `substeps` MuJoCo steps; the
 // number of steps done at the first warning or non-finite acceleration (0: none).
-int steps(const mjModel *m, mjData *d, const Vec &tau, const int *act, int substeps) {
+int steps(const mjModel *m, mjData *d, const Vec &tau, const int *act, int substeps, const int *geom_foot = nullptr,
+          biped_pin::PeriodWrench *period = nullptr) {
   for (long j = 0; j < tau.size(); ++j) d->ctrl[act[j]] = tau[j];
-  return biped_pin::advance(m, d, substeps);
+  return biped_pin::advance(m, d, substeps, geom_foot, period);
 }
 
 }  // namespace
@@ -176,6 +178,7 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
   auto T = owned_array({size_t(N), size_t(n_act)}), F = owned_array({size_t(N), 2, 3});
   auto C = owned_array({size_t(N), 2, 3}, std::nan("")), Z = owned_array({size_t(N), 3});
   auto S = owned_array<std::int64_t>({size_t(N)}, 0);
+  auto Fm = owned_array({size_t(N), 2, 3}), Cm = owned_array({size_t(N), 2, 3}, std::nan(""));
   long k = N, bad_tick = -1;
   int bad = 0;
   for (long j = 0; j < N; ++j) {
@@ -197,7 +200,9 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
     tau = law.torque(q, v, qr, vr, ar, phase_sides.data()[ph], clock, phase_lifting.data()[ph]);
     tau = tau.cwiseMax(-effort).cwiseMin(effort);
     for (long c = 0; c < n_act; ++c) T.data()[j * n_act + c] = tau[c];
-    bad = steps(m, d, tau, act.data(), substeps);
+    biped_pin::PeriodWrench period;
+    bad = steps(m, d, tau, act.data(), substeps, geom_foot.data(), &period);
+    period.mean(Fm.data() + 6 * j, Cm.data() + 6 * j);
     smap.acceleration_to_pin(d, R, A.data() + j * nv);
     if (bad) {  // the run ends at MuJoCo's first warning
       for (long c = 0; c < nv; ++c) A.data()[j * nv + c] = std::nan("");
@@ -207,7 +212,8 @@ nb::tuple simulate_contact3d(const std::string &archive, std::uintptr_t model_ad
     if ((j + 1 == N || which.data()[index(times.data()[j + 1])] != ph))
       progress(ph + 1, n_phase);
   }
-  return nb::make_tuple(k, bad ? 3 : 0, bad_tick, bad, stand_force, law.failures(), Q, V, A, Qr, T, S, F, C, Z);
+  return nb::make_tuple(k, bad ? 3 : 0, bad_tick, bad, stand_force, law.failures(), Q, V, A, Qr, T, S, F, C, Z, Fm,
+                        Cm);
 }
 
 NB_MODULE(contact3d, mod) {

@@ -42,11 +42,41 @@ inline void sole_wrenches(const mjModel *m, mjData *d, const int *geom_foot, dou
   if (Fz > 0) zmp[0] = -(M[1] + M[4]) / Fz, zmp[1] = (M[0] + M[3]) / Fz;
 }
 
+// The soles' wrenches over one control period (contact_forces.py::PeriodWrench): each
+// step's force and CoP added (add), then the mean force [N] and the CoP of the summed
+// normal forces [m] (NaN where the sole pressed at no step) written out (mean).
+struct PeriodWrench {
+  double F[6] = {0, 0, 0, 0, 0, 0}, fzc[6] = {0, 0, 0, 0, 0, 0}, fz[2] = {0, 0};
+  int n = 0;
+  void add(const double *Fs, const double *cop) {
+    for (int j = 0; j < 6; ++j) F[j] += Fs[j];
+    for (int j = 0; j < 2; ++j) {
+      const double f = Fs[3 * j + 2];
+      if (f > 0) fz[j] += f, fzc[3 * j] += f * cop[3 * j], fzc[3 * j + 1] += f * cop[3 * j + 1];
+    }
+    ++n;
+  }
+  void mean(double *Fm, double *Cm) const {
+    for (int j = 0; j < 6; ++j) Fm[j] = n > 0 ? F[j] / n : 0.0;
+    for (int j = 0; j < 2; ++j) {
+      if (fz[j] > 0) Cm[3 * j] = fzc[3 * j] / fz[j], Cm[3 * j + 1] = fzc[3 * j + 1] / fz[j], Cm[3 * j + 2] = 0.0;
+      else Cm[3 * j] = Cm[3 * j + 1] = Cm[3 * j + 2] = std::nan("");
+    }
+  }
+};
+
 // `substeps` MuJoCo steps; the number done at the first of MuJoCo's warnings or a
-// non-finite acceleration (0: none).
-inline int advance(const mjModel *m, mjData *d, int substeps) {
+// non-finite acceleration (0: none). With `geom_foot`, each step's sole wrenches (those of
+// the state it stepped from) are added to `period`.
+inline int advance(const mjModel *m, mjData *d, int substeps, const int *geom_foot = nullptr,
+                   PeriodWrench *period = nullptr) {
   for (int j = 0; j < substeps; ++j) {
     mj_step(m, d);
+    if (geom_foot != nullptr) {
+      double F[6], cop[6] = {0, 0, 0, 0, 0, 0}, zmp[3];
+      sole_wrenches(m, d, geom_foot, F, cop, zmp);
+      period->add(F, cop);
+    }
     bool bad = false;
     for (int w = 0; w < mjNWARNING; ++w) bad = bad || d->warning[w].number > 0;
     for (int i = 0; i < m->nv && !bad; ++i) bad = !std::isfinite(d->qacc[i]);

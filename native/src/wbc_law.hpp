@@ -99,6 +99,17 @@ class WbcLaw {
  private:
   static int mask(int side) { return sole_mask(side); }
 
+  // BalancedWholeBody._lowest: the height above the floor [m] of the sole's lowest corner
+  // (d_ holds its frame's placement).
+  double lowest(int side) const {
+    const pinocchio::SE3 &M = d_.oMf[p_.fid[side]];
+    const Mat &c = p_.corners[side];
+    double low = std::numeric_limits<double>::infinity();
+    for (long k = 0; k < c.rows(); ++k)
+      low = std::min(low, M.translation()[2] + M.rotation()(2, 0) * c(k, 0) + M.rotation()(2, 1) * c(k, 1));
+    return low;
+  }
+
   // BalancedWholeBody._contacts: the soles on the floor (mask `on`), the planned ones still
   // above it (`late`) and the ramps' normal-force bounds [N] in the order the Python dict has.
   void contacts(int planned, const double *clock, int lifting, int &on, int &late,
@@ -113,7 +124,7 @@ class WbcLaw {
         const int fid = p_.fid[side];
         pinocchio::updateFramePlacement(m_, d_, fid);
         const double waited = clock ? clock[0] - clock[1] : inf;  // no clock: no wait
-        if (d_.oMf[fid].translation()[2] > p_.touch_height && waited < p_.late_limit) {
+        if (lowest(side) > p_.touch_height && waited < p_.late_limit) {
           late |= mask(side);
           continue;
         }

@@ -52,6 +52,7 @@ struct WbcParams {
   double room[2], reach[2], inward;
   // contact transitions (balance.py)
   double touch_height, landing_speed, late_limit, force_ramp, landing_freeze, recovery_error;
+  Mat corners[2];           // each sole's polygon in its own frame (K, 2) [m], right then left
 };
 
 // The swing sole's planned motion (world-aligned at the sole, linear then angular).
