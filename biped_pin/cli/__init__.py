@@ -88,8 +88,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="the first double support [s] (the weight onto the first stance foot; default --ds-duration, "
                         "0.5 under wbc)")
     p.add_argument("--last-ds", type=positive_float,
-                   help="the last double support [s] (the weight back onto both feet; default --ds-duration, 0.5 "
-                        "under wbc)")
+                   help="the last double support [s] (the weight back onto both feet; default --ds-duration, under "
+                        "wbc 0.5, G1's 0.6)")
     length = p.add_mutually_exclusive_group()
     length.add_argument("--step-length", type=positive_float,
                         help="footprint spacing: how far each step moves the robot [m] (default 0.15 for the thesis "

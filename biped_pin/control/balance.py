@@ -57,15 +57,16 @@ TOUCH_HEIGHT = 0.0
 """A sole whose lowest corner is higher than this above the floor [m] is not on it: the
 QP gives no wrench to a sole in the air (counted on the floor from its frame within
 0.05 mm of it, a landing sole was given one with its CoP at a corner of its rectangle,
-turned 0.1-0.3 mrad in the air and landed on an edge; docs/control.md)."""
+turned 0.1-0.45 mrad in the air and landed on an edge; docs/control.md)."""
 LANDING_SPEED = 0.005
 """The speed [m/s] at which a sole planned on the floor but still above it is sent down
 (at 0.01 m/s a landing sole bounced 0.015 mm off MuJoCo's floor and rocked on its edges;
 docs/control.md)."""
 LATE_LIMIT = 0.04
 """How long [s] into its double support a landed sole still above the floor is sent down;
-after that it is taken as on the floor (waiting on, Talos lost a push of 130 N it survives
-with this limit, docs/control.md)."""
+after that it is taken as on the floor (waiting on, Talos lost a push of 130 N it then
+survived with this limit; measured before the landing changes of 2026-12-24, after which
+its largest push that way is 124 N, docs/control.md)."""
 FORCE_RAMP = 0.01
 """The time [s] over which a sole's normal force bound rises from zero after it touches
 and falls to zero before it lifts."""

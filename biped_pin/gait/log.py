@@ -17,12 +17,12 @@ Array = NDArray[np.float64]
 
 _TEXT = ("robot", "controller", "plant", "verdict", "verdict_detail")
 PER_WALK = (*_TEXT, "landmark_names", "transitions", "verdict_time")
+"""The log's fields that are not one row per sample."""
 SIGNALS = ("time", "q", "qd", "qdd", "q_ref", "tau", "voltage", "current", "zmp", "com", "landmarks",
            "sole_placement", "base_placement", "ground_force", "sole_force", "period_sole_force", "period_sole_cop")
 """The logged signals, float arrays with one row per sample."""
 LATER = ("period_sole_force", "period_sole_cop")
 """Signals a log saved before them lacks (it loads with NaN there)."""
-"""The log's fields that are not one row per sample."""
 
 
 @dataclass(frozen=True)

@@ -66,13 +66,13 @@ struct PeriodWrench {
 };
 
 // `substeps` MuJoCo steps; the number done at the first of MuJoCo's warnings or a
-// non-finite acceleration (0: none). With `geom_foot`, each step's sole wrenches (those of
-// the state it stepped from) are added to `period`.
+// non-finite acceleration (0: none). With `geom_foot` and `period`, each step's sole
+// wrenches (those of the state it stepped from) are added to `period`.
 inline int advance(const mjModel *m, mjData *d, int substeps, const int *geom_foot = nullptr,
                    PeriodWrench *period = nullptr) {
   for (int j = 0; j < substeps; ++j) {
     mj_step(m, d);
-    if (geom_foot != nullptr) {
+    if (geom_foot != nullptr && period != nullptr) {
       double F[6], cop[6] = {0, 0, 0, 0, 0, 0}, zmp[3];
       sole_wrenches(m, d, geom_foot, F, cop, zmp);
       period->add(F, cop);
