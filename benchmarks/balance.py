@@ -51,6 +51,34 @@ def ds_cop_past_margin(log, b) -> str:
     return f"{counts[0]} + {counts[1]} of {int(ds.sum())} ({loaded})"
 
 
+def ds_rows_missed(log, b) -> str:
+    """The QP's sole rows against the floor in double support, as tests/test_balance.py and
+    docs/control.md count them: the samples or periods where a sole's tangential force is
+    outside the QP's pyramid or its CoP past 0.9 of the QP's margin, "missed / counted",
+    instantaneously at 10-30 % of the weight, and over the control period at 10-15 % and at
+    15 % or more (empty where the plant keeps no period wrench)."""
+    ds, weight = log.phase == "ds", b.mass * 9.81
+    out = []
+    for F, C, lo, hi in ((log.sole_force, log.sole_cop, 0.1, 0.3), (log.period_sole_force, log.period_sole_cop, 0.1, 0.15),
+                         (log.period_sole_force, log.period_sole_cop, 0.15, np.inf)):
+        missed = counted = 0
+        for j, side in enumerate(("right", "left")):
+            R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
+            f = np.einsum("nji,nj->ni", R, F[ds, j])
+            on = (f[:, 2] >= lo * weight) & (f[:, 2] < hi * weight)  # False where NaN
+            cop = np.einsum("nji,nj->ni", R[on], C[ds, j][on] - p[on])
+            f = f[on]
+            P = b.support_polygon(side)
+            x0, x1, y0, y1 = P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()
+            mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+            bad = (np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) > f[:, 2] / np.sqrt(2.0)) \
+                | (cop[:, 0] < x0 + 0.9 * mx) | (cop[:, 0] > x1 - 0.9 * mx) \
+                | (cop[:, 1] < y0 + 0.9 * my) | (cop[:, 1] > y1 - 0.9 * my)
+            missed, counted = missed + int(bad.sum()), counted + int(on.sum())
+        out.append(f"{missed} / {counted}" if counted else "")
+    return " | ".join(out)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="no bisection for the largest push")
@@ -58,8 +86,9 @@ def main() -> None:
     print(f"machine: {platform.machine()}, {platform.processor() or platform.platform()}, "
           f"Python {platform.python_version()}\n")
     print("| robot | law | verdict | steps | walked | min ZMP margin [mm] | max torque / limit | max speed / limit "
-          "| wall [s] | DS CoP past the margin |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "| wall [s] | DS CoP past the margin | DS rows missed, 10-30 % | over the period, 10-15 % "
+          "| over the period, >= 15 % |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in MID_SS:
         b = load_robot(name)
         g = default_gait(b, "wbc")
@@ -71,7 +100,8 @@ def main() -> None:
             speed = np.max(np.abs(log.qd[:, 6:]) / b.model.velocityLimit[6:])
             label = law if k_dcm is None else f"{law}, k_dcm = 0"
             print(f"| {name} | {label} | {log.verdict_line()} | {pace(log)} | {log.zmp_margin.min() * 1e3:.1f} | "
-                  f"{tau:.3f} | {speed:.3f} | {took:.1f} | {ds_cop_past_margin(log, b)} |", flush=True)
+                  f"{tau:.3f} | {speed:.3f} | {took:.1f} | {ds_cop_past_margin(log, b)} | {ds_rows_missed(log, b)} |",
+                  flush=True)
     print("\n| robot | push (0.2 m/s, 0.1 s) | at [s] | k_dcm = 3 | k_dcm = 0 |")
     print("|---|---|---|---|---|")
     for name, mids in MID_SS.items():
