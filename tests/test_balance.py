@@ -36,6 +36,22 @@ def rectangle(b, side):
     return P[:, 0].min(), P[:, 0].max(), P[:, 1].min(), P[:, 1].max()
 
 
+def in_sole_frame(log, sel, j, force, cop):
+    """Sole j's logged force [N] and CoP [m] at the samples ``sel``, in the sole's own frame."""
+    R, p = log.sole_placement[sel, j, :3, :3], log.sole_placement[sel, j, :3, 3]
+    return np.einsum("nji,nj->ni", R, force[sel, j]), np.einsum("nji,nj->ni", R, cop[sel, j] - p)
+
+
+def assert_inside_the_qp_s_rows(b, side, f, cop):
+    """Each force f [N] (n, 3) inside the QP's inscribed pyramid (mu / sqrt 2, mu = 1) and its
+    CoP [m] (n, 3) at least 0.9 of the QP's margin inside the sole's rectangle."""
+    assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
+    x0, x1, y0, y1 = rectangle(b, side)
+    mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
+    assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
+    assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+
+
 @pytest.mark.parametrize("name", ["talos_legs", "g1"])
 def test_each_floating_robot_walks_8_steps_at_a_real_robot_s_pace_within_its_limits(walks, name):
     """The issue's target: >= 0.25 m/s over the whole walk (its start and stop included),
@@ -57,16 +73,9 @@ def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks
     margin inside the sole (30 mm, a quarter of G1's 60 mm width across)."""
     log, b = walks[name], load_robot(name)
     for j, side in enumerate(("right", "left")):
-        on = log.phase == f"ss-{side}"
-        R, p = log.sole_placement[on, j, :3, :3], log.sole_placement[on, j, :3, 3]
-        f = np.einsum("nji,nj->ni", R, log.sole_force[on, j])  # in the sole's frame
+        f, cop = in_sole_frame(log, log.phase == f"ss-{side}", j, log.sole_force, log.sole_cop)
         assert np.all(f[:, 2] > 0.5 * b.mass * 9.81)
-        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
-        cop = np.einsum("nji,nj->ni", R, log.sole_cop[on, j] - p)
-        x0, x1, y0, y1 = rectangle(b, side)
-        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
-        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
-        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+        assert_inside_the_qp_s_rows(b, side, f, cop)
     assert log.zmp_margin.min() > 0.005  # the whole walk's ZMP, double supports included [m]
 
 
@@ -74,26 +83,18 @@ def test_the_floor_s_forces_meet_the_qp_s_cones_and_cops_in_single_support(walks
 def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_where_a_sole_carries_a_third_of_the_weight(
         walks, name):
     """The same check on each sole of a double support that carries 30 % of the weight or
-    more, on the instantaneous samples (MuJoCo's contacts at one of the period's four
-    steps). Below that a leaving or landing sole at 10-30 % of the weight has its CoP past
+    more, on the instantaneous samples (MuJoCo's contacts at its last step before the
+    sample). Below that a leaving or landing sole at 10-30 % of the weight has its CoP past
     0.9 of the margin at some samples (measured 2026-12-24: Talos 42 of 727, G1 none of
     562), while it stays flat on the floor (the verdict's tilt and slip checks hold): single
     MuJoCo steps drop two corners' contacts of a sole pressing the floor by micrometres
     (docs/control.md). Over each control period, the next test."""
     log, b = walks[name], load_robot(name)
-    ds = log.phase == "ds"
     for j, side in enumerate(("right", "left")):
-        R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
-        f = np.einsum("nji,nj->ni", R, log.sole_force[ds, j])  # in the sole's frame
+        f, cop = in_sole_frame(log, log.phase == "ds", j, log.sole_force, log.sole_cop)
         on = f[:, 2] >= 0.3 * b.mass * 9.81
         assert on.sum() > 1000  # most of the double supports' samples [-]
-        f = f[on]
-        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
-        cop = np.einsum("nji,nj->ni", R[on], log.sole_cop[ds, j][on] - p[on])
-        x0, x1, y0, y1 = rectangle(b, side)
-        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
-        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
-        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+        assert_inside_the_qp_s_rows(b, side, f[on], cop[on])
 
 
 def test_the_plan_lands_every_sole_on_the_floor_though_the_standing_posture_holds_one_above_it(talos):
@@ -147,22 +148,14 @@ def test_in_double_support_the_floor_meets_the_qp_s_cones_and_cops_over_every_co
     which the QP's torques are held (the log's period force and CoP) is inside the QP's
     pyramid and its CoP 0.9 of the QP's margin inside the sole. docs/control.md: the
     instantaneous samples are not (single MuJoCo steps drop two corners of a leaving sole),
-    and from 10 to 15 % of the weight Talos's leaving sole's CoP jitters by up to 50 mm
-    about the QP's over the period (7 such periods past 0.9 of the margin)."""
+    and from 10 to 15 % of the weight Talos's leaving sole's CoP jitters, moving by up to
+    91 mm between periods (7 such periods past 0.9 of the margin)."""
     log, b = walks[name], load_robot(name)
-    ds = log.phase == "ds"
     for j, side in enumerate(("right", "left")):
-        R, p = log.sole_placement[ds, j, :3, :3], log.sole_placement[ds, j, :3, 3]
-        f = np.einsum("nji,nj->ni", R, log.period_sole_force[ds, j])  # in the sole's frame
-        on = f[:, 2] >= 0.15 * b.mass * 9.81
+        f, cop = in_sole_frame(log, log.phase == "ds", j, log.period_sole_force, log.period_sole_cop)
+        on = f[:, 2] >= 0.15 * b.mass * 9.81  # False where NaN
         assert on.sum() > 1200
-        cop = np.einsum("nji,nj->ni", R[on], log.period_sole_cop[ds, j][on] - p[on])
-        f = f[on]
-        assert np.max(np.maximum(np.abs(f[:, 0]), np.abs(f[:, 1])) / f[:, 2]) <= 1.0 / math.sqrt(2.0)
-        x0, x1, y0, y1 = rectangle(b, side)
-        mx, my = min(COP_MARGIN, (x1 - x0) / 4), min(COP_MARGIN, (y1 - y0) / 4)
-        assert np.all(cop[:, 0] >= x0 + 0.9 * mx) and np.all(cop[:, 0] <= x1 - 0.9 * mx)
-        assert np.all(cop[:, 1] >= y0 + 0.9 * my) and np.all(cop[:, 1] <= y1 - 0.9 * my)
+        assert_inside_the_qp_s_rows(b, side, f[on], cop[on])
 
 
 def standing_state(b, rng):

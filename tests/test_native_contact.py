@@ -38,7 +38,7 @@ def assert_same(ref, out):
     assert out.time.size == ref.time.size
     assert np.abs(out.q - ref.q).max() <= STATE_TOL
     assert np.abs(out.qd - ref.qd).max() <= 1e3 * STATE_TOL  # [m/s, rad/s]: a light joint's rate
-    for k in ("tau", "zmp", "ground_force", "sole_force", "sole_cop"):
+    for k in ("tau", "zmp", "ground_force", "sole_force", "sole_cop", "period_sole_force", "period_sole_cop"):
         x, y = getattr(ref, k), getattr(out, k)
         assert np.array_equal(np.isnan(x), np.isnan(y)), k
         assert np.nanmax(np.abs(x - y)) <= SIGNAL_TOL * max(1.0, np.nanmax(np.abs(x))), k

@@ -317,8 +317,7 @@ class FloatingContactPlant:
         weight = float(mujoco.mj_getTotalmass(model) * np.linalg.norm(model.opt.gravity))
         for s in range(int(round(self.settle / dt))):
             q, v = smap.to_pin(data.qpos, data.qvel, data.xmat[base].reshape(3, 3))
-            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch, self.substeps,
-                                 feet)[1]
+            bad = self._control(model, data, smap, law, hold, ("right", "left"), q, v, effort, watch, self.substeps)[1]
             if bad is not None:
                 return -self.settle + s * dt + bad[0] * dt / self.substeps, f"while standing before the walk: {bad[1]}"
             trouble = standing_trouble(sole_wrenches(model, data, feet)[0], (0, 1), weight)
@@ -328,11 +327,12 @@ class FloatingContactPlant:
 
     @staticmethod
     def _control(model, data, smap: StateMap, law, ref, sides, q: Array, v: Array, effort: Array,
-                 watch: Watch, substeps: int, feet) -> tuple[Array, tuple[int, str] | None, tuple[Array, Array]]:
+                 watch: Watch, substeps: int, feet=None) -> tuple[Array, tuple[int, str] | None, tuple[Array, Array]]:
         """One control period: the law at the current state, saturated at the joints' effort
         limits [N m], then ``substeps`` MuJoCo steps. Returns the torque applied, at the first
         MuJoCo warning (substeps done, what it warned), and the soles' wrenches over the
-        period (:class:`~biped_pin.sim.contact_forces.PeriodWrench`).
+        period (:class:`~biped_pin.sim.contact_forces.PeriodWrench`; with ``feet``, the soles'
+        geoms, else not read: zero forces, NaN CoPs).
         """
         import mujoco
 
@@ -344,8 +344,9 @@ class FloatingContactPlant:
         period = PeriodWrench()
         for j in range(substeps):
             mujoco.mj_step(model, data)
-            F, cop, _ = sole_wrenches(model, data, feet)
-            period.add(F, cop)
+            if feet is not None:
+                F, cop, _ = sole_wrenches(model, data, feet)
+                period.add(F, cop)
             if counted.any() or not np.isfinite(data.qacc).all():
                 return tau, (j + 1, watch.check(data) or "a non-finite acceleration"), period.mean()
         return tau, None, period.mean()
